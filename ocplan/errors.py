@@ -1,0 +1,67 @@
+"""Exception hierarchy.  Every user-facing failure is an ``OcplanError``; the CLI
+prints ``str(error)`` (one line, ``FILE:LINE:COL: error: ...`` where a position is
+known) and exits with ``error.exit_code``.  Anything else escaping is a bug."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ocplan import exitcodes
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """A position in a source file (1-based line and column)."""
+
+    source: str
+    line: int
+    col: int
+
+    def __str__(self) -> str:
+        return f"{self.source}:{self.line}:{self.col}"
+
+
+class OcplanError(Exception):
+    """Base class of every error ocplan reports to a user."""
+
+    exit_code = exitcodes.INPUT_ERROR
+
+    def __init__(self, message: str, span: Span | None = None, source: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.span = span
+        self.source = source if source is not None else (span.source if span else None)
+
+    def __str__(self) -> str:
+        if self.span is not None:
+            where = f"{self.span}: "
+        elif self.source:
+            where = f"{self.source}: "
+        else:
+            where = ""
+        return f"{where}error: {self.message}"
+
+
+class InputError(OcplanError):
+    """A missing or unreadable file, a bad argument, a malformed data file."""
+
+
+class PDDLError(OcplanError):
+    """Base of the PDDL front end's errors."""
+
+
+class PDDLSyntaxError(PDDLError):
+    """The text is not well-formed PDDL (unbalanced parentheses, a bad section...)."""
+
+
+class PDDLSemanticError(PDDLError):
+    """Well-formed, but wrong: an undeclared name, a wrong arity, a type mismatch."""
+
+
+class UnsupportedFeature(PDDLError):
+    """Valid PDDL that ocplan does not support (e.g. :conditional-effects)."""
+
+    exit_code = exitcodes.UNSUPPORTED
+
+
+class PlanFormatError(OcplanError):
+    """A plan file that cannot be read as an IPC plan."""
