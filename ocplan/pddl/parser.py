@@ -269,7 +269,14 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                                              f"not supported", p.span)
                 if p.name == "object":
                     continue
-                types.append(ast.TypeDef(p.name, p.types[0], p.span))
+                old = next((t for t in types if t.name == p.name), None)
+                if old is None:
+                    types.append(ast.TypeDef(p.name, p.types[0], p.span))
+                elif old.parent == "object":  # e.g. "area - object" then "area - surface"
+                    types[types.index(old)] = ast.TypeDef(p.name, p.types[0], old.span)
+                elif p.types[0] not in ("object", old.parent):
+                    raise PDDLSemanticError(f"{ctx}, :types: type {p.name!r} is declared with two "
+                                            f"parents, {old.parent!r} and {p.types[0]!r}", p.span)
         elif head == ":constants":
             constants = _typed_list(sec.items[1:], f"{ctx}, :constants", False, sec.span)
         elif head == ":predicates":
