@@ -1,0 +1,3 @@
+from ocplan.cli import main
+
+main()

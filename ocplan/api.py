@@ -1,0 +1,192 @@
+"""The Python API: the one place where parsing, instantiation and search are
+wired together.  The CLI and the tests go through these functions.
+
+>>> from ocplan.api import solve
+>>> result = solve("domains/oc/paper-16.pddl")          # doctest: +SKIP
+>>> result.status, result.cost, [str(s) for s in result.plan]   # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from ocplan.errors import InputError
+from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
+from ocplan.search.result import Plan, SearchStats, Status
+
+#: The configuration used when nothing is asked for: fast, satisficing.
+DEFAULT_SEARCH = "lazy_gbfs"
+DEFAULT_HEURISTIC = "hff"
+#: The admissible configuration of ``--optimal``.
+OPTIMAL_SEARCH = "astar"
+OPTIMAL_HEURISTIC = "lmcut"
+
+PathLike = str | Path
+
+
+@dataclass
+class SolveResult:
+    """What ``solve`` returns.  ``bool(result)`` is True when a plan was found."""
+
+    status: Status
+    plan: Plan | None
+    domain_file: str | None
+    problem_file: str | None
+    config: dict[str, Any]
+    statistics: dict[str, Any] = field(default_factory=dict)
+    unit_cost: bool = True
+
+    def __bool__(self) -> bool:
+        return self.plan is not None
+
+    @property
+    def cost(self) -> int | None:
+        return None if self.plan is None else self.plan.cost
+
+    @property
+    def optimal(self) -> bool:
+        return self.status is Status.SOLVED_OPTIMALLY
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "status": self.status.value,
+            "plan": None if self.plan is None else [str(s) for s in self.plan.steps],
+            "cost": self.cost,
+            "cost_kind": "unit" if self.unit_cost else "general",
+            "optimal": self.optimal,
+            "domain": self.domain_file,
+            "problem": self.problem_file,
+            "config": self.config,
+            "statistics": self.statistics,
+        }
+
+
+# --------------------------------------------------------------------------- domain lookup
+
+def shipped_domains_dir() -> Path | None:
+    """The domains/ library: beside the package in a checkout, else installed data."""
+    import sys
+
+    here = Path(__file__).resolve().parent
+    for candidate in (here.parent / "domains", Path(sys.prefix) / "share" / "ocplan" / "domains"):
+        if candidate.is_dir():
+            return candidate
+    return None
+
+
+def find_domain_file(problem_file: PathLike) -> Path:
+    """The domain of a problem when none is given: ``domain.pddl`` beside it, the
+    IPC per-problem names, else the shipped library by the problem's ``:domain``."""
+    problem = Path(problem_file)
+    stem = problem.stem
+    folder = problem.parent
+    for name in ("domain.pddl", f"domain_{stem}.pddl", f"{stem}-domain.pddl", f"domain-{stem}.pddl"):
+        if (folder / name).is_file():
+            return folder / name
+    wanted = read_domain_name(problem)
+    library = shipped_domains_dir()
+    if wanted and library is not None:
+        for candidate in sorted(library.glob("*/domain.pddl")):
+            if read_domain_name_of_domain(candidate) == wanted:
+                return candidate
+    raise InputError(
+        f"no domain file found: looked for domain.pddl, domain_{stem}.pddl, {stem}-domain.pddl and "
+        f"domain-{stem}.pddl beside it" + (f", and for domain {wanted!r} in the shipped library"
+                                           if wanted else "") + "; pass --domain",
+        source=str(problem))
+
+
+def read_domain_name_of_domain(path: Path) -> str | None:
+    from ocplan.pddl.sexpr import read
+
+    try:
+        nodes = read(path.read_text(), str(path))
+        header = nodes[0].items[1]
+        return header.items[1].text
+    except Exception:  # an unreadable library file is simply not a match
+        return None
+
+
+def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
+         ) -> tuple[ast.Domain, ast.Problem, str | None, str | None]:
+    """Parse (or pass through) a domain and a problem; returns both and their files."""
+    problem_file = None if isinstance(problem, ast.Problem) else str(problem)
+    if domain is None:
+        if problem_file is None:
+            raise InputError("a domain is needed when the problem is given as an AST")
+        domain = find_domain_file(problem_file)
+    domain_file = None if isinstance(domain, ast.Domain) else str(domain)
+    dom = domain if isinstance(domain, ast.Domain) else parse_domain_file(domain)
+    prob = problem if isinstance(problem, ast.Problem) else parse_problem_file(problem, dom)
+    return dom, prob, domain_file, problem_file
+
+
+def _unit_costs_without_metric(domain: ast.Domain, problem: ast.Problem) -> ast.Domain:
+    """As in Fast Downward, action costs count only under (:metric minimize (total-cost))."""
+    if domain.uses_costs and problem.metric is None:
+        return dataclasses.replace(
+            domain, schemas=tuple(dataclasses.replace(s, cost=1) for s in domain.schemas),
+            uses_costs=False)
+    return domain
+
+
+# --------------------------------------------------------------------------- solving
+
+def instantiate(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem):
+    """Parse if needed and instantiate: returns the ground task."""
+    from ocplan.task.instantiate import instantiate as _instantiate
+
+    dom, prob, _, _ = load(domain, problem)
+    return _instantiate(_unit_costs_without_metric(dom, prob), prob)
+
+
+def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None = None, *,
+          search: str | None = None, heuristic: str | None = None, optimal: bool = False,
+          weight: float = 1.0, time_limit: float | None = None,
+          memory_limit_mb: float | None = None,
+          progress: Callable[[dict[str, Any]], None] | None = None) -> SolveResult:
+    """Solve a planning problem.
+
+    ``problem`` and ``domain`` are file paths or parsed ASTs; without ``domain``
+    the domain file is looked up as ``ocplan solve`` does.  ``optimal=True``
+    picks an admissible configuration (A* with LM-cut) unless ``search`` and
+    ``heuristic`` say otherwise.  The status says ``SOLVED_OPTIMALLY`` only
+    when the configuration proves optimality.
+    """
+    from ocplan.search import solve_task
+    from ocplan.task.instantiate import instantiate as _instantiate
+
+    t0 = time.perf_counter()
+    dom, prob, domain_file, problem_file = load(domain, problem)
+    t1 = time.perf_counter()
+    task = _instantiate(_unit_costs_without_metric(dom, prob), prob)
+    t2 = time.perf_counter()
+    if search is None:
+        search = OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH
+    if heuristic is None:
+        heuristic = OPTIMAL_HEURISTIC if optimal else DEFAULT_HEURISTIC
+    remaining = None if time_limit is None else max(0.0, time_limit - (t2 - t0))
+    result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
+                        time_limit=remaining, memory_limit_mb=memory_limit_mb, progress=progress)
+    t3 = time.perf_counter()
+    stats: SearchStats = result.stats
+    statistics = {
+        "parse_s": round(t1 - t0, 6),
+        "instantiate_s": round(t2 - t1, 6),
+        "search_s": round(t3 - t2, 6),
+        "total_s": round(t3 - t0, 6),
+        "facts": len(task.facts),
+        "operators": len(task.operators),
+        "expanded": stats.expanded,
+        "generated": stats.generated,
+        "evaluated": stats.evaluated,
+        **stats.extra,
+    }
+    config = {"search": search, "heuristic": heuristic}
+    if weight != 1.0:
+        config["weight"] = weight
+    return SolveResult(result.status, result.plan, domain_file, problem_file, config,
+                       statistics, task.unit_cost)

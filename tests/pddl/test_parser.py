@@ -1,0 +1,195 @@
+"""The PDDL front end: what it accepts, what it refuses and how it says so."""
+import glob
+import re
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ocplan.errors import (
+    InputError,
+    OcplanError,
+    PDDLSemanticError,
+    PDDLSyntaxError,
+    UnsupportedFeature,
+)
+from ocplan.pddl import ast, parse_domain, parse_domain_file, parse_problem, parse_problem_file
+from ocplan.pddl.writer import write_domain, write_problem
+
+DOMAIN = """; a comment
+(define (domain Tiny)
+  (:requirements :strips :typing :negative-preconditions :equality :action-costs)
+  (:types block table - surface surface)
+  (:constants T1 - table)
+  (:predicates (on ?x - block ?y - surface) (clear ?x - surface) (holding ?x - block)
+               (handempty))
+  (:functions (total-cost) - number)
+  (:action PICK
+    :parameters (?x - block ?y - surface)
+    :precondition (and (on ?x ?y) (clear ?x) (handempty) (not (holding ?x)) (not (= ?x ?y)))
+    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (handempty))
+                 (increase (total-cost) 2)))
+  (:action put
+    :parameters (?x - block ?y - surface)
+    :precondition (and (holding ?x) (clear ?y))
+    :effect (and (on ?x ?y) (handempty) (not (holding ?x)) (not (clear ?y)))))
+"""
+PROBLEM = """(define (problem p1) (:domain tiny)
+  (:objects a b - block)
+  (:init (on a t1) (on b a) (clear b) (handempty) (= (total-cost) 0))
+  (:goal (and (on a b) (not (holding a))))
+  (:metric minimize (total-cost)))
+"""
+
+
+def test_parses_typed_domain_with_costs():
+    d = parse_domain(DOMAIN, "tiny.pddl")
+    assert d.name == "tiny"
+    assert [s.name for s in d.schemas] == ["pick", "put"]
+    pick = d.schema("pick")
+    assert pick.cost == 2 and d.schema("put").cost == 0  # no increase under :action-costs
+    assert ast.Not(ast.Atom("holding", (ast.Variable("x"),))) in ast.literals(pick.pre)
+    assert d.supertypes()["block"] == ("block", "surface", "object")
+    assert d.constants == (ast.Parameter("t1", ("table",)),)
+
+
+def test_parses_problem_against_domain():
+    d = parse_domain(DOMAIN, "tiny.pddl")
+    p = parse_problem(PROBLEM, "p1.pddl", d)
+    assert p.domain == "tiny" and p.metric == "minimize (total-cost)"
+    assert ast.Atom("on", (ast.Constant("a"), ast.Constant("t1"))) in p.init
+    assert len(p.init) == 4  # the (= (total-cost) 0) is not a fact
+
+
+def _error(text, kind=OcplanError, problem=None):
+    with pytest.raises(kind) as info:
+        if problem is None:
+            parse_domain(text, "d.pddl")
+        else:
+            parse_problem(problem, "p.pddl", parse_domain(text, "d.pddl"))
+    msg = str(info.value)
+    assert re.match(r"^[dp]\.pddl:\d+:\d+: error: ", msg), msg
+    assert "\n" not in msg
+    return msg
+
+
+@pytest.mark.parametrize("old,new,kind,fragment,where", [
+    ("(clear ?y))\n    :effect (and (on", "(clera ?y))\n    :effect (and (on", PDDLSemanticError,
+     "undeclared predicate 'clera'", "d.pddl:16:37"),
+    ("(holding ?x) (clear ?y))", "(holding ?x ?y) (clear ?y))", PDDLSemanticError,
+     "takes 1 argument(s), got 2", "d.pddl:16:24"),
+    ("(?x - block ?y - surface)\n    :precondition (and (holding", "(?x - blok ?y - surface)\n    "
+     ":precondition (and (holding", PDDLSemanticError, "undeclared type 'blok'", "d.pddl:15:"),
+    ("(clear ?x) (handempty) (not", "(clear ?z) (handempty) (not", PDDLSemanticError,
+     "undeclared variable ?z", "d.pddl:11:42"),
+    (":negative-preconditions", ":conditional-effects", UnsupportedFeature,
+     ":conditional-effects is not supported", "d.pddl:3:34"),
+    ("(handempty) (not (holding ?x))", "(handempty) (or (holding ?x))", UnsupportedFeature,
+     "(or ...) needs :disjunctive-preconditions", "d.pddl:11:58"),
+    ("(increase (total-cost) 2)", "(increase (total-cost) (weight ?x))", UnsupportedFeature,
+     "constant number", "d.pddl:13:41"),
+    ("(handempty))\n  (:functions", "(handempty)\n  (:functions", PDDLSyntaxError,
+     "never closed", "d.pddl:"),
+    ("(:action put", "(:actoin put", PDDLSyntaxError, "unknown section :actoin", "d.pddl:14:3"),
+])
+def test_domain_errors_say_where_and_what(old, new, kind, fragment, where):
+    assert old in DOMAIN
+    msg = _error(DOMAIN.replace(old, new, 1), kind)
+    assert fragment in msg and msg.startswith(where), msg
+
+
+@pytest.mark.parametrize("old,new,fragment", [
+    ("(on b a)", "(on b c)", "undeclared object or constant 'c'"),
+    ("(on b a)", "(on b a a)", "takes 2 argument(s), got 3"),
+    ("(on b a)", "(on t1 a)", "type mismatch: 't1' is of type table"),
+    ("a b - block", "a b - bloc", "undeclared type 'bloc'"),
+    ("(:domain tiny)", "", "missing (:domain NAME)"),
+])
+def test_problem_errors_say_where_and_what(old, new, fragment):
+    assert old in PROBLEM
+    msg = _error(DOMAIN, problem=PROBLEM.replace(old, new, 1))
+    assert fragment in msg, msg
+
+
+def test_unbalanced_close_paren_points_at_it():
+    with pytest.raises(PDDLSyntaxError, match=r"^x\.pddl:2:5: error: unexpected '\)'"):
+        parse_domain("(define (domain d))\n    )", "x.pddl")
+
+
+def test_missing_file_is_an_input_error(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        parse_domain_file(tmp_path / "nope.pddl")
+
+
+def test_question_mark_splits_words_like_real_planners():
+    d = parse_domain("(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) "
+                     ":precondition (p?x) :effect (not (p ?x))))")
+    assert d.schemas[0].pre == ast.Atom("p", (ast.Variable("x"),))
+
+
+def test_round_trip_tiny():
+    d = parse_domain(DOMAIN)
+    assert parse_domain(write_domain(d)) == d
+    p = parse_problem(PROBLEM, "p", d)
+    assert parse_problem(write_problem(p), "p", d) == p
+
+
+def test_every_ipc_problem_parses_and_round_trips(ipc_dir):
+    n = 0
+    for dom_file in sorted(glob.glob(str(ipc_dir / "*" / "domain.pddl"))):
+        d = parse_domain_file(dom_file)
+        assert parse_domain(write_domain(d)) == d
+        for prob_file in sorted(glob.glob(dom_file.replace("domain.pddl", "p*.pddl"))):
+            p = parse_problem_file(prob_file, d)
+            assert parse_problem(write_problem(p), "x", d) == p
+            n += 1
+    assert n == 98
+
+
+# ---------------------------------------------------------------- property tests
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet="()?-: ;\nabcdefinoprstuvwxyz=0123456789", max_size=200))
+def test_no_text_crashes_the_domain_parser(text):
+    try:
+        parse_domain(text, "f")
+    except OcplanError as e:
+        assert str(e).startswith("f")
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, len(DOMAIN) - 1), st.integers(1, 12), st.sampled_from(["", "(", ")", "?", " - ", "x"]))
+def test_no_edit_of_a_real_domain_crashes_the_parser(pos, length, insert):
+    text = DOMAIN[:pos] + insert + DOMAIN[pos + length:]
+    try:
+        d = parse_domain(text, "f")
+    except OcplanError as e:
+        assert str(e).startswith("f:")
+    else:
+        assert parse_domain(write_domain(d)) == d
+
+
+_names = st.sampled_from(["a", "b", "c", "d-1", "x_y"])
+
+
+@st.composite
+def problems(draw):
+    objs = draw(st.lists(_names, min_size=1, max_size=4, unique=True))
+    atoms = draw(st.lists(st.tuples(st.sampled_from(["p", "q"]), st.sampled_from(objs),
+                                    st.sampled_from(objs)), max_size=6))
+    goal = draw(st.lists(st.tuples(st.booleans(), st.sampled_from(objs), st.sampled_from(objs)),
+                         min_size=1, max_size=3))
+    init = " ".join(f"({p} {a} {b})" for p, a, b in atoms)
+    goals = " ".join(f"(not (p {a} {b}))" if neg else f"(p {a} {b})" for neg, a, b in goal)
+    return f"(define (problem r) (:domain d) (:objects {' '.join(objs)}) (:init {init}) " \
+           f"(:goal (and {goals})))"
+
+
+RANDOM_DOMAIN = parse_domain("(define (domain d) (:predicates (p ?x ?y) (q ?x ?y)))")
+
+
+@settings(max_examples=200, deadline=None)
+@given(problems())
+def test_problem_round_trip(text):
+    p = parse_problem(text, "r", RANDOM_DOMAIN)
+    assert parse_problem(write_problem(p), "r", RANDOM_DOMAIN) == p
