@@ -156,12 +156,12 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     ``heuristic`` say otherwise.  The status says ``SOLVED_OPTIMALLY`` only
     when the configuration proves optimality.
     """
-    from ocplan.search import solve_task
-    from ocplan.task.instantiate import instantiate as _instantiate
-
     t0 = time.perf_counter()
     dom, prob, domain_file, problem_file = load(domain, problem)
     t1 = time.perf_counter()
+    from ocplan.search import solve_task
+    from ocplan.task.instantiate import instantiate as _instantiate
+
     task = _instantiate(_unit_costs_without_metric(dom, prob), prob)
     t2 = time.perf_counter()
     if search is None:

@@ -1,0 +1,59 @@
+"""Bad input gets one clear line and a documented exit code, never a traceback."""
+import subprocess
+import sys
+
+import pytest
+
+from ocplan import exitcodes
+
+
+def run(*args, cwd=None):
+    proc = subprocess.run([sys.executable, "-m", "ocplan", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=60)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    return proc
+
+
+def test_missing_problem_file(tmp_path):
+    proc = run("solve", str(tmp_path / "nope.pddl"), "--domain", str(tmp_path / "d.pddl"))
+    assert proc.returncode == exitcodes.INPUT_ERROR
+    assert "no such file" in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_no_domain_found(tmp_path):
+    p = tmp_path / "p01.pddl"
+    p.write_text("(define (problem p) (:domain nowhere-to-be-found) (:init) (:goal (and)))")
+    proc = run("solve", str(p))
+    assert proc.returncode == exitcodes.INPUT_ERROR
+    assert "no domain file found" in proc.stderr and "--domain" in proc.stderr
+
+
+def test_syntax_error_has_position(tmp_path):
+    d = tmp_path / "domain.pddl"
+    d.write_text("(define (domain d)\n  (:predicates (p))\n  (:action a :parameters () "
+                 ":precondition (p) :effect (not (p)))")
+    p = tmp_path / "p.pddl"
+    p.write_text("(define (problem p) (:domain d) (:init (p)) (:goal (not (p))))")
+    proc = run("solve", str(p))
+    assert proc.returncode == exitcodes.INPUT_ERROR
+    assert proc.stderr.startswith(f"{d}:1:1: error: unbalanced parentheses")
+
+
+def test_unsupported_requirement_exit_code(tmp_path):
+    d = tmp_path / "domain.pddl"
+    d.write_text("(define (domain d) (:requirements :strips :fluents) (:predicates (p)))")
+    p = tmp_path / "p.pddl"
+    p.write_text("(define (problem p) (:domain d) (:init (p)) (:goal (p)))")
+    proc = run("solve", str(p))
+    assert proc.returncode == exitcodes.UNSUPPORTED
+    assert f"{d}:1:43: error: requirement :fluents is not supported" in proc.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["solve"], ["solve", "x.pddl", "--time-limit", "-3"], ["solve", "x.pddl", "--frobnicate"],
+    ["nonsense-command"],
+])
+def test_usage_errors(args):
+    proc = run(*args)
+    assert proc.returncode == exitcodes.INPUT_ERROR
+    assert "Error" in proc.stderr or "error" in proc.stderr
