@@ -57,6 +57,8 @@ class GroundTask:
     goal_neg: tuple[int, ...] = ()         # facts that must not hold
     unit_cost: bool = True                 # True when every cost is 1 (no :action-costs)
     name: str = ""
+    # Set by ocplan.task.instantiate: an InstantiationStats (counts and time).
+    stats: object = field(default=None, compare=False, repr=False)
     # Derived once; the hot loop reads these lists.
     pre_mask: list[int] = field(init=False, repr=False, compare=False)
     neg_mask: list[int] = field(init=False, repr=False, compare=False)

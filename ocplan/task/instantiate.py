@@ -1,0 +1,346 @@
+"""Instantiation: from a PDDL domain and problem to a ground STRIPS task.
+
+``instantiate(domain, problem)`` produces only the ground operators that
+relaxed reachability (``ocplan.task.reachability``) finds reachable, with
+static facts compiled away:
+
+* Types become filters on parameters (static unary relations); ``either``
+  types are unions; an untyped domain has every object of type ``object``.
+* Static predicates (in no effect) are evaluated while joining and never
+  become facts.  Operators with a false static precondition are never made;
+  true static preconditions are dropped.  Negative static preconditions and
+  (in)equalities are evaluated too.
+* Negative preconditions on fluents become ``pre_neg``, except on atoms that
+  can never become true (always satisfied, dropped).
+* Fact ids are the positions of the sorted ground atoms; operator ids follow
+  (schema order, argument tuple).  No id depends on set iteration order, so
+  the task is identical under every ``PYTHONHASHSEED``.
+* PDDL applies deletes before adds, so a fact both deleted and added stays
+  true: such facts are removed from the operator's delete list.
+* A goal that can never hold stays visible: an unreachable goal atom is kept
+  as a fact no operator adds, and a statically false goal literal becomes the
+  goal fact ``FALSE_GOAL`` (never added).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Iterable
+
+from ocplan.errors import PDDLSemanticError
+from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
+from ocplan.task.reachability import LiftedAction, explore
+from ocplan.task.strips import GroundAtom, GroundTask, Operator
+
+# The goal fact of a task whose goal is statically false.  The colon keeps it
+# apart from every PDDL name.
+FALSE_GOAL: GroundAtom = ("ocplan:false-goal",)
+
+
+@dataclass(frozen=True)
+class InstantiationStats:
+    """Figures for ``ocplan solve`` statistics."""
+
+    facts: int                 # facts in the task
+    operators: int             # operators in the task
+    reachable_operators: int   # before relevance pruning (== operators without it)
+    static_atoms: int          # initial atoms of static predicates, compiled away
+    seconds: float             # wall time of instantiate()
+
+    def as_dict(self) -> dict:
+        return {
+            "facts": self.facts,
+            "operators": self.operators,
+            "reachable_operators": self.reachable_operators,
+            "static_atoms": self.static_atoms,
+            "instantiate_s": round(self.seconds, 6),
+        }
+
+
+def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = False) -> GroundTask:
+    """The ground task of ``problem``: reachable operators only, statics compiled
+    away, deterministic ids.  ``prune_irrelevant`` also drops operators and facts
+    that cannot matter for the goal (``ocplan.task.simplify.relevance``)."""
+    start = time.perf_counter()
+    objects = _objects(domain, problem)
+    typing = _TypeTable(domain, objects)
+
+    added = {a.predicate for s in domain.schemas for a in s.add}
+    deleted = {a.predicate for s in domain.schemas for a in s.delete}
+    used = {a.predicate for s in domain.schemas for a in _schema_atoms(s)}
+    used |= {a.predicate for a in problem.init}
+    used |= {lit.predicate if isinstance(lit, Atom) else lit.atom.predicate
+             for lit in literals(problem.goal)}
+    used.discard("=")
+    static_preds = frozenset(p for p in used if p not in added and p not in deleted)
+    complete_preds = frozenset(p for p in used if p not in added)
+
+    lifted: list[LiftedAction] = []
+    kept_schemas: list[Schema] = []
+    for schema in domain.schemas:
+        action = _lift(schema, typing, static_preds)
+        if action is not None:
+            lifted.append(action)
+            kept_schemas.append(schema)
+
+    init_atoms = [_ground(a) for a in problem.init]
+    result = explore(lifted, init_atoms, static_preds, complete_preds)
+    static_init = {a for a in init_atoms if a[0] in static_preds}
+
+    goal, goal_neg, goal_only = _goal(problem, result.atoms, static_preds, static_init)
+    facts = tuple(sorted(result.atoms | goal_only))
+    fact_id = {atom: i for i, atom in enumerate(facts)}
+
+    # Deletes and negative preconditions only matter on atoms that can become
+    # true, which excludes the unreachable goal atoms.
+    reachable_id = dict(fact_id)
+    for atom in goal_only:
+        del reachable_id[atom]
+
+    use_costs = domain.uses_costs and problem.metric is not None
+    operators: list[Operator] = []
+    for action, schema, found in zip(lifted, kept_schemas, result.actions):
+        cost = schema.cost if use_costs else 1
+        operators.extend(_ground_operators(action, found, static_preds, reachable_id, cost))
+
+    init_state = 0
+    for atom in init_atoms:
+        i = fact_id.get(atom)
+        if i is not None:
+            init_state |= 1 << i
+
+    task = GroundTask(
+        facts=facts,
+        operators=tuple(operators),
+        init=init_state,
+        goal=tuple(sorted({fact_id[a] for a in goal})),
+        goal_neg=tuple(sorted({fact_id[a] for a in goal_neg})),
+        unit_cost=all(o.cost == 1 for o in operators),
+        name=problem.name,
+    )
+    reachable = len(task.operators)
+    if prune_irrelevant:
+        from ocplan.task.simplify import relevance
+
+        task = relevance(task)
+    stats = InstantiationStats(
+        facts=task.n_facts,
+        operators=len(task.operators),
+        reachable_operators=reachable,
+        static_atoms=len(static_init),
+        seconds=time.perf_counter() - start,
+    )
+    object.__setattr__(task, "stats", stats)
+    return task
+
+
+# --- objects and types -------------------------------------------------------
+
+def _objects(domain: Domain, problem: Problem) -> dict[str, tuple[str, ...]]:
+    """Every object and domain constant -> its declared types (merged when a
+    name is declared twice), in name order."""
+    declared: dict[str, list[str]] = {}
+    for p in (*domain.constants, *problem.objects):
+        types = declared.setdefault(p.name, [])
+        for t in p.types:
+            if t not in types:
+                types.append(t)
+    return {name: tuple(declared[name]) for name in sorted(declared)}
+
+
+class _TypeTable:
+    """Which objects belong to a parameter's type (or ``either`` types)."""
+
+    def __init__(self, domain: Domain, objects: dict[str, tuple[str, ...]]):
+        supertypes = domain.supertypes()
+        self.all_objects = tuple(objects)  # already sorted
+        self._members: dict[str, set[str]] = {}
+        for name, types in objects.items():
+            for t in types:
+                for sup in supertypes.get(t, (t, "object")):
+                    self._members.setdefault(sup, set()).add(name)
+        self._cache: dict[tuple[str, ...], tuple[frozenset | None, tuple[str, ...]]] = {}
+
+    def of(self, types: tuple[str, ...]) -> tuple[frozenset | None, tuple[str, ...]]:
+        """(member set, or None when every object qualifies; sorted members)."""
+        hit = self._cache.get(types)
+        if hit is None:
+            if "object" in types:
+                hit = (None, self.all_objects)
+            else:
+                members: set[str] = set()
+                for t in types:
+                    members |= self._members.get(t, set())
+                hit = (frozenset(members), tuple(sorted(members)))
+            self._cache[types] = hit
+        return hit
+
+
+# --- schemas -----------------------------------------------------------------
+
+def _schema_atoms(schema: Schema) -> Iterable[Atom]:
+    for lit in literals(schema.pre):
+        yield lit if isinstance(lit, Atom) else lit.atom
+    yield from schema.add
+    yield from schema.delete
+
+
+def _lift(schema: Schema, typing: _TypeTable, static_preds: frozenset) -> LiftedAction | None:
+    """The join's view of ``schema``; None when a precondition over constants
+    alone is false, so the schema has no ground action at all."""
+    params = {p.name: i for i, p in enumerate(schema.params)}
+    n = len(schema.params)
+    presets: list[str] = []
+    preset_slot: dict[str, int] = {}
+
+    def preset(value: str) -> int:
+        if value not in preset_slot:
+            preset_slot[value] = n + len(presets)
+            presets.append(value)
+        return preset_slot[value]
+
+    def slot(term) -> int:
+        if isinstance(term, Variable):
+            if term.name not in params:
+                raise PDDLSemanticError(
+                    f"action '{schema.name}' uses undeclared parameter ?{term.name}", term.span)
+            return params[term.name]
+        return preset(term.name)
+
+    def compile_atom(atom: Atom) -> tuple[str, tuple[int, ...]]:
+        preset(atom.predicate)  # lets a ground atom be one itemgetter call
+        return atom.predicate, tuple(slot(t) for t in atom.args)
+
+    pos, neg_static, neg_fluent, equal, different = [], [], [], [], []
+    for lit in literals(schema.pre):
+        negated = isinstance(lit, Not)
+        atom = lit.atom if negated else lit
+        if atom.predicate == "=":
+            if len(atom.args) != 2:
+                raise PDDLSemanticError("equality takes two arguments", atom.span)
+            x, y = (slot(t) for t in atom.args)
+            if x == y:
+                if negated:
+                    return None  # (not (= ?x ?x))
+                continue
+            if x >= n and y >= n:  # two constants
+                if (presets[x - n] == presets[y - n]) == negated:
+                    return None
+                continue
+            (different if negated else equal).append((x, y))
+        elif negated:
+            (neg_static if atom.predicate in static_preds else neg_fluent).append(compile_atom(atom))
+        else:
+            pos.append(compile_atom(atom))
+    add = [compile_atom(a) for a in schema.add]
+    delete = [compile_atom(a) for a in schema.delete]
+
+    param_types, param_objects = [], []
+    for p in schema.params:
+        members, ordered = typing.of(p.types)
+        param_types.append(members)
+        param_objects.append(ordered)
+    return LiftedAction(
+        name=schema.name,
+        n_params=n,
+        slot_values=(None,) * n + tuple(presets),
+        param_types=tuple(param_types),
+        param_objects=tuple(param_objects),
+        pos=_unique(pos),
+        neg_static=_unique(neg_static),
+        neg_fluent=_unique(neg_fluent),
+        equal=_unique(equal),
+        different=_unique(different),
+        add=_unique(add),
+        delete=_unique(delete),
+    )
+
+
+def _unique(items: list) -> tuple:
+    return tuple(dict.fromkeys(items))
+
+
+def _ground(atom: Atom) -> GroundAtom:
+    for t in atom.args:
+        if not isinstance(t, Constant):
+            raise PDDLSemanticError(f"variable {t} in a ground atom {atom}", atom.span)
+    return (atom.predicate, *(t.name for t in atom.args))
+
+
+def _ground_operators(action: LiftedAction, found: set, static_preds: frozenset,
+                      fact_id: dict, cost: int) -> list[Operator]:
+    """The operators of one schema, in argument order."""
+    ground = _fact_id_function(action, static_preds, fact_id)
+    tail = list(action.slot_values[action.n_params:])
+    name = action.name
+    out = []
+    for args in sorted(found):
+        pre, pre_neg, add, delete = ground([*args, *tail])
+        delete -= add  # deletes first, then adds: a fact in both stays true
+        pre_neg.discard(None)  # atoms that never become true
+        delete.discard(None)
+        out.append(Operator(name, args, tuple(sorted(pre)), tuple(sorted(pre_neg)),
+                            tuple(sorted(add)), tuple(sorted(delete)), cost))
+    return out
+
+
+def _fact_id_function(action: LiftedAction, static_preds: frozenset, fact_id: dict):
+    """A function from a complete binding to the fact-id sets (pre, pre_neg, add,
+    delete), with ``None`` standing for an atom that is no fact.
+
+    It is generated as Python source, one set display per list, because this
+    loop runs once per operator (tens of thousands of times) and an interpreted
+    loop over atom templates was most of instantiation's time."""
+    pred_slot = {}
+    for s in range(len(action.slot_values) - 1, action.n_params - 1, -1):
+        pred_slot[action.slot_values[s]] = s
+
+    def display(atoms: tuple, lookup: str) -> str:
+        items = []
+        for pred, slots in atoms:
+            if pred in static_preds and lookup == "fid":
+                continue  # compiled away
+            parts = [f"b[{pred_slot[pred]}]", *(f"b[{s}]" for s in slots)]
+            key = f"({', '.join(parts)},)"
+            items.append(f"fid[{key}]" if lookup == "fid" else f"get({key})")
+        return "{" + ", ".join(items) + "}" if items else "set()"
+
+    source = (
+        "def ground(b):\n"
+        f"    return ({display(action.pos, 'fid')}, {display(action.neg_fluent, 'get')},\n"
+        f"            {display(action.add, 'fid')}, {display(action.delete, 'get')})\n"
+    )
+    namespace: dict = {"fid": fact_id, "get": fact_id.get}
+    exec(compile(source, f"<ground {action.name}>", "exec"), namespace)
+    return namespace["ground"]
+
+
+# --- goal ----------------------------------------------------------------------
+
+def _goal(problem: Problem, reached: set, static_preds: frozenset,
+          static_init: set) -> tuple[list, list, set]:
+    """(positive goal atoms, negative goal atoms, goal atoms that are facts only
+    because the goal names them)."""
+    goal, goal_neg = [], []
+    goal_only: set = set()
+    statically_false = False
+    for lit in literals(problem.goal):
+        negated = isinstance(lit, Not)
+        atom = _ground(lit.atom if negated else lit)
+        if atom[0] == "=":
+            if (atom[1] == atom[2]) == negated:
+                statically_false = True
+        elif atom[0] in static_preds:
+            if (atom in static_init) == negated:
+                statically_false = True
+        elif negated:
+            if atom in reached:  # else it is never true: always satisfied
+                goal_neg.append(atom)
+        else:
+            goal.append(atom)
+            if atom not in reached:
+                goal_only.add(atom)  # unreachable: kept so the search sees it
+    if statically_false:
+        goal.append(FALSE_GOAL)
+        goal_only.add(FALSE_GOAL)
+    return goal, goal_neg, goal_only
