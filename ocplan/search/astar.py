@@ -1,0 +1,111 @@
+"""A* and weighted A* (f = g + w * h), with reopening.
+
+Open-list entries are single ints ``f << 80 | h << 40 | id``: the heap compares
+ints, ties on f go to the smaller h, then to the older state.  A weight is
+turned into a fraction num/den and f is scaled to ``den * g + num * h`` so it
+stays an integer.  An entry is stale when its f is no longer the state's
+current f (its g dropped since); stale entries are skipped when popped.
+The goal test happens at expansion, so with w = 1 and an admissible heuristic
+the plan is optimal, even if the heuristic is inconsistent (states reopen).
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from heapq import heappop, heappush
+
+from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
+from ocplan.search.heuristics.base import INF, Heuristic
+from ocplan.search.result import SearchResult, Status
+from ocplan.search.space import StateRegistry
+from ocplan.search.successors import SuccessorGenerator
+from ocplan.task.strips import GroundTask
+
+SID_BITS = 40
+H_BITS = 40
+F_SHIFT = SID_BITS + H_BITS
+SID_MASK = (1 << SID_BITS) - 1
+
+
+def weight_fraction(weight: float) -> tuple[int, int]:
+    w = Fraction(weight).limit_denominator(1000)
+    return w.numerator, w.denominator
+
+
+def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight: float = 1.0,
+                 successors: SuccessorGenerator | None = None) -> SearchResult:
+    num, den = weight_fraction(weight)
+    succ = (successors or SuccessorGenerator(task)).function
+    h = heuristic.function
+    safe = heuristic.safe_dead_ends
+    keep = [~d for d in task.del_mask]
+    adds = task.add_mask
+    cost = task.cost
+    gm, gn = task.goal_mask, task.goal_neg_mask
+    optimal = (Status.SOLVED_OPTIMALLY if num == den and heuristic.admissible
+               else Status.SOLVED)
+    reg = StateRegistry(task.init)
+    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
+    index_get = index.get
+    h0 = h(task.init)
+    hv = [h0]
+    closed = bytearray(1)
+    evaluated = 1
+    expanded = generated = reopened = dead = 0
+    initial_h = h0
+    if h0 == INF:
+        return finish(task, budget, exhausted_status(0 if safe else 1), None, 0, 0, 1, 1,
+                      dead_ends=1, initial_h=initial_h)
+    open_list = [((num * h0) << F_SHIFT) | (h0 << SID_BITS)]
+    check = budget.check
+    while open_list:
+        key = heappop(open_list)
+        sid = key & SID_MASK
+        gs = g[sid]
+        hs = hv[sid]
+        if key >> F_SHIFT != den * gs + num * hs:
+            continue  # stale: the state got a cheaper g after this push
+        s = states[sid]
+        if (s & gm) == gm and not (s & gn):
+            return finish(task, budget, optimal, reg.operator_path(sid), expanded, generated,
+                          evaluated, len(states), reopened, dead_ends=dead, initial_h=initial_h)
+        if closed[sid]:
+            reopened += 1
+        closed[sid] = 1
+        expanded += 1
+        if not expanded & CHECK_MASK:
+            limit = check(expanded, generated, evaluated, len(states))
+            if limit is not None:
+                return finish(task, budget, limit, None, expanded, generated, evaluated,
+                              len(states), reopened, dead_ends=dead, initial_h=initial_h)
+        ops = succ(s)
+        generated += len(ops)
+        for o in ops:
+            t = (s & keep[o]) | adds[o]
+            ng = gs + cost[o]
+            tid = index_get(t)
+            if tid is None:
+                ht = h(t)
+                evaluated += 1
+                tid = len(states)
+                index[t] = tid
+                states.append(t)
+                g.append(ng)
+                parent.append(sid)
+                via.append(o)
+                hv.append(ht)
+                closed.append(0)
+                if ht == INF:
+                    dead += 1
+                    continue
+                heappush(open_list, ((den * ng + num * ht) << F_SHIFT) | (ht << SID_BITS) | tid)
+            elif ng < g[tid]:
+                ht = hv[tid]
+                if ht == INF:
+                    continue
+                g[tid] = ng
+                parent[tid] = sid
+                via[tid] = o
+                heappush(open_list, ((den * ng + num * ht) << F_SHIFT) | (ht << SID_BITS) | tid)
+    return finish(task, budget, exhausted_status(0 if safe else dead), None, expanded,
+                  generated, evaluated, len(states), reopened, dead_ends=dead,
+                  initial_h=initial_h)

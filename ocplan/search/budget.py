@@ -1,0 +1,92 @@
+"""Time and memory budgets, the progress hook, and building the SearchResult.
+
+Searches call ``budget.check(...)`` every ``CHECK_EVERY`` expansions (a power
+of two, tested with ``not expanded & CHECK_MASK``); it returns a limit status
+or None, and calls the progress callback every ``progress_interval``
+expansions.  Nothing is logged inside search loops.
+"""
+from __future__ import annotations
+
+import math
+import resource
+import sys
+import time
+from collections.abc import Callable
+
+from ocplan.errors import InputError
+from ocplan.search.result import SearchResult, SearchStats, Status
+from ocplan.search.space import make_plan
+from ocplan.task.strips import GroundTask
+
+CHECK_EVERY = 256
+CHECK_MASK = CHECK_EVERY - 1
+
+# ru_maxrss is in KiB on Linux and in bytes on macOS.
+_RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
+
+ProgressCallback = Callable[[SearchStats], None]
+
+
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * _RSS_UNIT_KB / 1024
+
+
+class Budget:
+    """Limits of one search run.  ``start`` is taken when the budget is made."""
+
+    def __init__(self, time_limit: float | None = None, memory_limit_mb: float | None = None,
+                 progress: ProgressCallback | None = None,
+                 progress_interval: int = 1 << 14, max_states: int | None = None) -> None:
+        self.start = time.perf_counter()
+        self.deadline = self.start + time_limit if time_limit is not None else math.inf
+        self.memory_limit_mb = memory_limit_mb
+        self.max_states = max_states
+        self.progress = progress
+        if progress_interval < CHECK_EVERY or progress_interval & (progress_interval - 1):
+            raise InputError(f"progress interval must be a power of two >= {CHECK_EVERY}, "
+                             f"got {progress_interval}")
+        # check() runs once per CHECK_EVERY expansions (or evaluations).
+        self._progress_call_mask = progress_interval // CHECK_EVERY - 1
+        self._calls = 0
+        self.stats = SearchStats()
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def check(self, expanded: int, generated: int, evaluated: int, n_states: int) -> Status | None:
+        """A limit status when a limit is hit, else None (and maybe report progress)."""
+        now = time.perf_counter()
+        if now >= self.deadline:
+            return Status.TIMEOUT
+        if self.max_states is not None and n_states > self.max_states:
+            return Status.MEMOUT
+        if self.memory_limit_mb is not None and peak_rss_mb() > self.memory_limit_mb:
+            return Status.MEMOUT
+        self._calls += 1
+        if self.progress is not None and not self._calls & self._progress_call_mask:
+            st = self.stats
+            st.expanded, st.generated, st.evaluated = expanded, generated, evaluated
+            st.search_seconds = now - self.start
+            st.extra["states"] = n_states
+            self.progress(st)
+        return None
+
+    def timed_out(self) -> bool:
+        return time.perf_counter() >= self.deadline
+
+
+def finish(task: GroundTask, budget: Budget, status: Status, op_ids: list[int] | None,
+           expanded: int, generated: int, evaluated: int, n_states: int,
+           reopened: int = 0, **extra) -> SearchResult:
+    """Package a search outcome (plan from operator ids, statistics)."""
+    stats = SearchStats(expanded=expanded, generated=generated, evaluated=evaluated,
+                        reopened=reopened, search_seconds=budget.elapsed())
+    stats.extra["states"] = n_states
+    stats.extra.update(extra)
+    plan = make_plan(task, op_ids) if op_ids is not None else None
+    return SearchResult(status=status, plan=plan, stats=stats)
+
+
+def exhausted_status(unsafe_pruned: int) -> Status:
+    """The status when the open list runs empty."""
+    return Status.UNSOLVED_INCOMPLETE if unsafe_pruned else Status.UNSOLVABLE

@@ -1,0 +1,369 @@
+"""Delete-relaxation heuristics hmax, hadd and hFF on flat int arrays.
+
+The relaxation ignores delete effects and negative conditions (negative
+preconditions and negative goals).  Dropping conditions only makes the relaxed
+task easier, so hmax stays admissible, and a goal that is unreachable even so
+is unreachable in the real task: h = inf marks a true dead end.
+
+Per task we build, once: ``pre_of[f]`` (operators with f as a precondition),
+``pre_count[o]``, ``adds[o]``, ``costs[o]`` and the operators without
+preconditions.  Per call: one copy of the counter list and of the distance
+list, then a generalised Dijkstra (a heap of ``cost << shift | fact`` ints, so
+the heap compares plain ints, not tuples), stopped as soon as every goal is
+reached.  Unit-cost tasks get a layered breadth-first variant of hmax and hFF
+without a heap.
+
+The functions below take their tables as default arguments: inside the call
+they are local variables (LOAD_FAST), which is the cheapest lookup CPython has.
+"""
+from __future__ import annotations
+
+from heapq import heappop, heappush
+
+from ocplan.search.heuristics.base import INF, Heuristic, make_decoder
+from ocplan.task.strips import GroundTask
+
+
+class RelaxedTask:
+    """The delete relaxation of a task as flat lists (positive conditions only)."""
+
+    def __init__(self, task: GroundTask) -> None:
+        n = task.n_facts
+        ops = task.operators
+        self.n_facts = n
+        self.pre = [tuple(sorted(set(op.pre))) for op in ops]
+        self.adds = [tuple(sorted(set(op.add))) for op in ops]
+        self.costs = list(task.cost)
+        self.pre_count = [len(p) for p in self.pre]
+        pre_of: list[list[int]] = [[] for _ in range(n)]
+        for o, pre in enumerate(self.pre):
+            for f in pre:
+                pre_of[f].append(o)
+        self.pre_of = [tuple(x) for x in pre_of]
+        self.no_pre = tuple(o for o, c in enumerate(self.pre_count) if c == 0)
+        self.goals = tuple(sorted(set(task.goal)))
+        is_goal = [0] * n
+        for f in self.goals:
+            is_goal[f] = 1
+        self.is_goal = is_goal
+        self.shift = max(1, n.bit_length())
+        self.fact_mask = (1 << self.shift) - 1
+        self.decode = make_decoder(n)
+        self.pre_mask = list(task.pre_mask)
+        self.unit_cost = all(c == 1 for c in self.costs)
+
+
+def _hadd_function(rt: RelaxedTask):
+    """hadd for any non-negative integer costs."""
+    goals, n_goals = rt.goals, len(rt.goals)
+
+    def hadd(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                zero_ops=[0] * len(rt.costs), pre_count=rt.pre_count,
+                pre_of=rt.pre_of, adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre,
+                is_goal=rt.is_goal, goals=goals, n_goals=n_goals, shift=rt.shift,
+                fmask=rt.fact_mask, heappush=heappush, heappop=heappop):
+        if not n_goals:
+            return 0
+        facts = decode(state)
+        dist = inf_dist[:]
+        left = pre_count[:]
+        acc = zero_ops[:]
+        for f in facts:
+            dist[f] = 0
+        heap = facts  # ascending fact ids with cost 0: already a heap
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    heappush(heap, (c << shift) | a)
+        todo = n_goals
+        while heap:
+            key = heappop(heap)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue  # stale entry
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            for o in pre_of[f]:
+                acc[o] += c
+                n = left[o] - 1
+                left[o] = n
+                if not n:
+                    oc = acc[o] + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            heappush(heap, (oc << shift) | a)
+        if todo:
+            return INF
+        return sum([dist[g] for g in goals])
+
+    return hadd
+
+
+def _hmax_function(rt: RelaxedTask):
+    """hmax for any non-negative integer costs."""
+    goals, n_goals = rt.goals, len(rt.goals)
+
+    def hmax(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                zero_ops=[0] * len(rt.costs), pre_count=rt.pre_count,
+                pre_of=rt.pre_of, adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre,
+                is_goal=rt.is_goal, goals=goals, n_goals=n_goals, shift=rt.shift,
+                fmask=rt.fact_mask, heappush=heappush, heappop=heappop):
+        if not n_goals:
+            return 0
+        facts = decode(state)
+        dist = inf_dist[:]
+        left = pre_count[:]
+        acc = zero_ops[:]
+        for f in facts:
+            dist[f] = 0
+        heap = facts  # ascending fact ids with cost 0: already a heap
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    heappush(heap, (c << shift) | a)
+        todo = n_goals
+        while heap:
+            key = heappop(heap)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue  # stale entry
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            for o in pre_of[f]:
+                if c > acc[o]:
+                    acc[o] = c
+                n = left[o] - 1
+                left[o] = n
+                if not n:
+                    oc = acc[o] + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            heappush(heap, (oc << shift) | a)
+        if todo:
+            return INF
+        return max([dist[g] for g in goals])
+
+    return hmax
+
+
+def _hmax_unit_function(rt: RelaxedTask):
+    """hmax for unit costs: the layer of the relaxed planning graph where the
+    last goal appears, computed layer by layer without a heap."""
+    n_goals = len(rt.goals)
+
+    def hmax_unit(state, decode=rt.decode, reached0=[False] * rt.n_facts,
+                  pre_count=rt.pre_count, pre_of=rt.pre_of, adds=rt.adds,
+                  no_pre=rt.no_pre, is_goal=rt.is_goal, n_goals=n_goals):
+        layer = decode(state)
+        reached = reached0[:]
+        todo = n_goals
+        for f in layer:
+            reached[f] = True
+            todo -= is_goal[f]
+        if todo <= 0:
+            return 0
+        left = pre_count[:]
+        ready = list(no_pre)
+        d = 0
+        while True:
+            for f in layer:
+                for o in pre_of[f]:
+                    n = left[o] - 1
+                    left[o] = n
+                    if not n:
+                        ready.append(o)
+            if not ready:
+                return INF
+            d += 1
+            layer = []
+            for o in ready:
+                for a in adds[o]:
+                    if not reached[a]:
+                        reached[a] = True
+                        layer.append(a)
+                        todo -= is_goal[a]
+            if todo <= 0:
+                return d
+            ready = []
+
+    return hmax_unit
+
+
+class HMaxHeuristic(Heuristic):
+    name = "hmax"
+    admissible = True
+    consistent = True
+
+    def __init__(self, task: GroundTask) -> None:
+        super().__init__(task)
+        rt = RelaxedTask(task)
+        self.function = _hmax_unit_function(rt) if rt.unit_cost else _hmax_function(rt)
+
+
+class HAddHeuristic(Heuristic):
+    name = "hadd"
+
+    def __init__(self, task: GroundTask) -> None:
+        super().__init__(task)
+        self.function = _hadd_function(RelaxedTask(task))
+
+
+def _hff_functions(rt: RelaxedTask):
+    """hFF with hadd best supporters (as in Fast Downward): returns a function
+    ``state -> (h, relaxed plan operator ids)``, any non-negative costs."""
+    goals, n_goals = rt.goals, len(rt.goals)
+    supporter = [-1] * rt.n_facts  # valid only for facts reached in this call
+
+    def hff_plan(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                 zero_ops=[0] * len(rt.costs), pre_count=rt.pre_count,
+                 pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds, costs=rt.costs,
+                 no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals, n_goals=n_goals,
+                 shift=rt.shift, fmask=rt.fact_mask, sup=supporter,
+                 heappush=heappush, heappop=heappop):
+        if not n_goals:
+            return 0, ()
+        facts = decode(state)
+        dist = inf_dist[:]
+        left = pre_count[:]
+        acc = zero_ops[:]
+        for f in facts:
+            dist[f] = 0
+            sup[f] = -1
+        heap = facts
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    sup[a] = o
+                    heappush(heap, (c << shift) | a)
+        todo = n_goals
+        while heap:
+            key = heappop(heap)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            for o in pre_of[f]:
+                acc[o] += c
+                n = left[o] - 1
+                left[o] = n
+                if not n:
+                    oc = acc[o] + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            sup[a] = o
+                            heappush(heap, (oc << shift) | a)
+        if todo:
+            return INF, ()
+        return _extract(goals, sup, pre, costs)
+
+    return hff_plan
+
+
+def _hff_unit_functions(rt: RelaxedTask):
+    """hFF for unit costs with hmax (layered) best supporters, as in FF."""
+    goals, n_goals = rt.goals, len(rt.goals)
+    supporter = [-1] * rt.n_facts
+
+    def hff_unit_plan(state, decode=rt.decode, reached0=[False] * rt.n_facts,
+                      pre_count=rt.pre_count, pre_of=rt.pre_of, pre=rt.pre,
+                      adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre,
+                      is_goal=rt.is_goal, goals=goals, n_goals=n_goals, sup=supporter):
+        layer = decode(state)
+        reached = reached0[:]
+        todo = n_goals
+        for f in layer:
+            reached[f] = True
+            sup[f] = -1
+            todo -= is_goal[f]
+        if todo <= 0:
+            return 0, ()
+        left = pre_count[:]
+        ready = list(no_pre)
+        while True:
+            for f in layer:
+                for o in pre_of[f]:
+                    n = left[o] - 1
+                    left[o] = n
+                    if not n:
+                        ready.append(o)
+            if not ready:
+                return INF, ()
+            layer = []
+            for o in ready:
+                for a in adds[o]:
+                    if not reached[a]:
+                        reached[a] = True
+                        sup[a] = o
+                        layer.append(a)
+                        todo -= is_goal[a]
+            if todo <= 0:
+                break
+            ready = []
+        return _extract(goals, sup, pre, costs)
+
+    return hff_unit_plan
+
+
+def _extract(goals, sup, pre, costs):
+    """Relaxed plan from best supporters: (its cost, its operator ids)."""
+    plan = set()
+    seen = set(goals)
+    stack = list(goals)
+    pop, push, add_seen, add_plan = stack.pop, stack.append, seen.add, plan.add
+    while stack:
+        o = sup[pop()]
+        if o < 0 or o in plan:
+            continue
+        add_plan(o)
+        for p in pre[o]:
+            if p not in seen:
+                add_seen(p)
+                push(p)
+    h = 0
+    for o in plan:
+        h += costs[o]
+    return h, plan
+
+
+class HFFHeuristic(Heuristic):
+    """hFF; its preferred operators are the relaxed plan's operators whose
+    (positive) preconditions hold in the state."""
+
+    name = "hff"
+    preferred_operators = True
+
+    def __init__(self, task: GroundTask, unit_layered: bool | None = None) -> None:
+        super().__init__(task)
+        rt = RelaxedTask(task)
+        layered = rt.unit_cost if unit_layered is None else unit_layered and rt.unit_cost
+        plan_fn = _hff_unit_functions(rt) if layered else _hff_functions(rt)
+        self.plan_function = plan_fn
+
+        def hff(state, plan_fn=plan_fn):
+            return plan_fn(state)[0]
+
+        def hff_preferred(state, plan_fn=plan_fn, pre_mask=rt.pre_mask):
+            h, plan = plan_fn(state)
+            return h, [o for o in plan if (state & pre_mask[o]) == pre_mask[o]]
+
+        self.function = hff
+        self.preferred_function = hff_preferred

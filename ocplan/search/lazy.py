@@ -1,0 +1,132 @@
+"""Lazy greedy best-first search with preferred operators (the default search).
+
+As Fast Downward's ``lazy_greedy``: a successor is not evaluated when it is
+generated; the open list holds (parent h, parent, operator) and a state is
+built, registered and evaluated only when its entry is popped.  With preferred
+operators a second list holds only the entries of preferred operators; the
+lists alternate by priority (pops so far), and the preferred list is boosted by
+``boost`` whenever a state with a new best h is evaluated.
+
+Entries of one expansion share the key (parent h, parent id), so instead of one
+heap item per successor the heap holds one item ``h << 40 | parent`` per
+expansion, and a dict maps the parent to its remaining operators (stored
+reversed, so ``list.pop()`` yields them in ascending id order).  Popping order
+is exactly that of one entry per successor ordered by (h, parent, operator).
+"""
+from __future__ import annotations
+
+from heapq import heappop, heappush
+
+from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
+from ocplan.search.heuristics.base import INF, Heuristic
+from ocplan.search.result import SearchResult, Status
+from ocplan.search.space import StateRegistry
+from ocplan.search.successors import SuccessorGenerator
+from ocplan.task.strips import GroundTask
+
+SID_BITS = 40
+SID_MASK = (1 << SID_BITS) - 1
+DEFAULT_BOOST = 1000
+
+
+def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
+                       preferred: bool = True, boost: int = DEFAULT_BOOST,
+                       successors: SuccessorGenerator | None = None) -> SearchResult:
+    if heuristic.preferred_function is None:
+        preferred = False
+    if preferred:
+        evaluate = heuristic.preferred_function
+    else:
+        plain = heuristic.function
+
+        def evaluate(state, plain=plain):
+            return plain(state), ()
+    succ = (successors or SuccessorGenerator(task)).function
+    safe = heuristic.safe_dead_ends
+    keep = [~d for d in task.del_mask]
+    adds = task.add_mask
+    neg = task.neg_mask
+    cost = task.cost
+    gm, gn = task.goal_mask, task.goal_neg_mask
+    reg = StateRegistry(task.init)
+    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
+    index_get = index.get
+    init = task.init
+    if (init & gm) == gm and not (init & gn):
+        return finish(task, budget, Status.SOLVED, [], 0, 0, 0, 1)
+    cur_h, cur_pref = evaluate(init)
+    h0 = best_h = cur_h
+    evaluated = 1
+    expanded = generated = dead = 0
+    if cur_h == INF:
+        return finish(task, budget, exhausted_status(0 if safe else 1), None, 0, 0, 1, 1,
+                      dead_ends=1, initial_h=h0)
+    regular: list[int] = []
+    pending_regular: dict[int, list[int]] = {}
+    pref_heap: list[int] = []
+    pending_pref: dict[int, list[int]] = {}
+    prio_regular = prio_pref = 0
+    check = budget.check
+    cur = 0
+    while True:
+        # Expand the current state: queue its successors under its h.
+        s = states[cur]
+        expanded += 1
+        ops = succ(s)
+        if ops:
+            generated += len(ops)
+            key = (cur_h << SID_BITS) | cur
+            ops.reverse()
+            pending_regular[cur] = ops
+            heappush(regular, key)
+            if cur_pref:
+                pops = [o for o in cur_pref if not s & neg[o]]
+                if pops:
+                    pops.sort(reverse=True)
+                    pending_pref[cur] = pops
+                    heappush(pref_heap, key)
+        # Fetch the next new state: pop entries until one yields an unseen state.
+        while True:
+            if pref_heap and (prio_pref < prio_regular or not regular):
+                heap, pending = pref_heap, pending_pref
+                prio_pref += 1
+            elif regular:
+                heap, pending = regular, pending_regular
+                prio_regular += 1
+            else:
+                return finish(task, budget, exhausted_status(0 if safe else dead), None,
+                              expanded, generated, evaluated, len(states), dead_ends=dead,
+                              initial_h=h0)
+            p = heap[0] & SID_MASK
+            rest = pending[p]
+            o = rest.pop()
+            if not rest:
+                heappop(heap)
+                del pending[p]
+            t = (states[p] & keep[o]) | adds[o]
+            if index_get(t) is not None:
+                continue
+            tid = len(states)
+            index[t] = tid
+            states.append(t)
+            g.append(g[p] + cost[o])
+            parent.append(p)
+            via.append(o)
+            if (t & gm) == gm and not (t & gn):
+                return finish(task, budget, Status.SOLVED, reg.operator_path(tid), expanded,
+                              generated, evaluated, len(states), dead_ends=dead, initial_h=h0)
+            cur_h, cur_pref = evaluate(t)
+            evaluated += 1
+            if not evaluated & CHECK_MASK:  # every evaluation, even of dead ends
+                limit = check(expanded, generated, evaluated, len(states))
+                if limit is not None:
+                    return finish(task, budget, limit, None, expanded, generated, evaluated,
+                                  len(states), dead_ends=dead, initial_h=h0)
+            if cur_h == INF:
+                dead += 1
+                continue
+            if cur_h < best_h:
+                best_h = cur_h
+                prio_pref -= boost
+            cur = tid
+            break

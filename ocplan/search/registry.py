@@ -1,0 +1,183 @@
+"""Names users type -> search and heuristic implementations, and ``solve_task``.
+
+Each table entry declares its properties, so the CLI can list them and pick an
+admissible configuration for ``--optimal``; the heuristic properties are read
+from the heuristic classes themselves (one source of truth).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from ocplan.errors import InputError
+from ocplan.search.astar import astar_search
+from ocplan.search.bfs import breadth_first_search, uniform_cost_search
+from ocplan.search.budget import Budget, ProgressCallback
+from ocplan.search.gbfs import greedy_best_first_search
+from ocplan.search.heuristics import (
+    BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, Heuristic,
+    HMaxHeuristic, LMCutHeuristic,
+)
+from ocplan.search.lazy import lazy_greedy_search
+from ocplan.search.result import SearchResult, SearchStats, Status
+from ocplan.search.successors import SuccessorGenerator
+from ocplan.task.strips import GroundTask
+
+
+@dataclass(frozen=True)
+class HeuristicSpec:
+    name: str
+    cls: type[Heuristic]
+    description: str
+
+    @property
+    def admissible(self) -> bool:
+        return self.cls.admissible
+
+    @property
+    def consistent(self) -> bool:
+        return self.cls.consistent
+
+    @property
+    def preferred_operators(self) -> bool:
+        return self.cls.preferred_operators
+
+
+@dataclass(frozen=True)
+class SearchSpec:
+    name: str
+    description: str
+    uses_heuristic: bool
+    default_heuristic: str | None
+    # When a found plan is proven optimal: "admissible" (weight 1 and an
+    # admissible heuristic), "always", "uniform-cost" (all costs equal) or "never".
+    optimality: str
+    default_weight: float | None = None   # only searches with a weight
+    default_preferred: bool | None = None  # only searches with preferred operators
+
+
+HEURISTICS: dict[str, HeuristicSpec] = {
+    spec.name: spec for spec in (
+        HeuristicSpec("blind", BlindHeuristic, "0 in goal states, else the cheapest operator cost"),
+        HeuristicSpec("goalcount", GoalCountHeuristic, "number of unsatisfied goal literals"),
+        HeuristicSpec("hmax", HMaxHeuristic, "max cost of a goal in the delete relaxation"),
+        HeuristicSpec("hadd", HAddHeuristic, "sum of goal costs in the delete relaxation"),
+        HeuristicSpec("hff", HFFHeuristic, "cost of a relaxed plan (FF), preferred operators"),
+        HeuristicSpec("lmcut", LMCutHeuristic, "landmark-cut, admissible"),
+    )
+}
+
+SEARCHES: dict[str, SearchSpec] = {
+    spec.name: spec for spec in (
+        SearchSpec("lazy_gbfs", "lazy greedy best-first with preferred operators (default)",
+                   True, "hff", "never", default_preferred=True),
+        SearchSpec("gbfs", "eager greedy best-first", True, "hff", "never",
+                   default_preferred=False),
+        SearchSpec("astar", "A* (weight 1) or weighted A* (f = g + w*h)", True, "lmcut",
+                   "admissible", default_weight=1.0),
+        SearchSpec("wastar", "weighted A*, default weight 5", True, "hff", "admissible",
+                   default_weight=5.0),
+        SearchSpec("bfs", "breadth-first search (blind)", False, None, "uniform-cost"),
+        SearchSpec("ucs", "uniform-cost search (blind, Dijkstra)", False, None, "always"),
+    )
+}
+
+DEFAULT_SEARCH = "lazy_gbfs"
+OPTIMAL_SEARCH = ("astar", "lmcut")  # what --optimal means
+
+
+def _names(table: dict) -> str:
+    return ", ".join(table)
+
+
+def make_heuristic(name: str, task: GroundTask) -> Heuristic:
+    spec = HEURISTICS.get(name)
+    if spec is None:
+        raise InputError(f"unknown heuristic {name!r}; valid heuristics: {_names(HEURISTICS)}")
+    return spec.cls(task)
+
+
+def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | None = None,
+               weight: float | None = None, preferred: bool | None = None,
+               time_limit: float | None = None, memory_limit_mb: float | None = None,
+               progress: ProgressCallback | None = None, progress_interval: int = 1 << 14,
+               max_states: int | None = None) -> SearchResult:
+    """Search ``task`` with the named search and heuristic.
+
+    ``heuristic=None`` takes the search's default (hff for the greedy searches,
+    lmcut for astar); bfs and ucs take no heuristic.  ``weight`` is for astar and
+    wastar, ``preferred`` (use preferred operators) for gbfs and lazy_gbfs.
+    ``progress(stats)`` is called every ``progress_interval`` expansions (a power
+    of two).  Limits cover the whole call, set-up included.  Bad names or values
+    raise ``InputError``.
+    """
+    spec = SEARCHES.get(search)
+    if spec is None:
+        raise InputError(f"unknown search {search!r}; valid searches: {_names(SEARCHES)}")
+    if heuristic is not None and heuristic not in HEURISTICS:
+        raise InputError(f"unknown heuristic {heuristic!r}; valid heuristics: "
+                         f"{_names(HEURISTICS)}")
+    if not spec.uses_heuristic and heuristic not in (None, "blind"):
+        raise InputError(f"search {search!r} uses no heuristic (got {heuristic!r}); "
+                         f"searches with a heuristic: "
+                         f"{', '.join(n for n, s in SEARCHES.items() if s.uses_heuristic)}")
+    if weight is not None:
+        if spec.default_weight is None:
+            raise InputError(f"search {search!r} takes no weight; use astar or wastar")
+        if not isinstance(weight, (int, float)) or not math.isfinite(weight) or weight < 1:
+            raise InputError(f"weight must be a finite number >= 1, got {weight!r}")
+    if preferred is not None and spec.default_preferred is None:
+        raise InputError(f"search {search!r} does not use preferred operators; "
+                         f"use gbfs or lazy_gbfs")
+    for what, value in (("time limit", time_limit), ("memory limit", memory_limit_mb)):
+        if value is not None and (not isinstance(value, (int, float)) or not value > 0):
+            raise InputError(f"{what} must be a positive number, got {value!r}")
+    h_name = heuristic if heuristic is not None else spec.default_heuristic
+    w = float(weight if weight is not None else spec.default_weight or 1.0)
+    pref = spec.default_preferred if preferred is None else preferred
+    if pref and h_name is not None and not HEURISTICS[h_name].preferred_operators:
+        pref = False  # heuristics without preferred operators: plain search
+    config: dict[str, Any] = {"search": search, "heuristic": h_name}
+    if spec.default_weight is not None:
+        config["weight"] = w
+    if spec.default_preferred is not None:
+        config["preferred"] = bool(pref)
+    config.update(time_limit=time_limit, memory_limit_mb=memory_limit_mb)
+
+    budget = Budget(time_limit, memory_limit_mb, progress, progress_interval, max_states)
+    try:
+        t0 = time.perf_counter()
+        successors = SuccessorGenerator(task)
+        t1 = time.perf_counter()
+        h = make_heuristic(h_name, task) if spec.uses_heuristic else None
+        t2 = time.perf_counter()
+        result = _run(search, task, h, budget, w, bool(pref), successors)
+    except MemoryError:
+        result = SearchResult(Status.MEMOUT, None,
+                              SearchStats(search_seconds=budget.elapsed()))
+        t0 = t1 = t2 = 0.0
+    result.config.update(config)
+    result.stats.extra.setdefault("successor_generator_seconds", t1 - t0)
+    result.stats.extra.setdefault("heuristic_setup_seconds", t2 - t1)
+    return result
+
+
+def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, weight: float,
+         preferred: bool, successors: SuccessorGenerator) -> SearchResult:
+    if search == "bfs":
+        return breadth_first_search(task, budget, successors)
+    if search == "ucs" or (search in ("astar", "wastar") and isinstance(h, BlindHeuristic)):
+        # Blind A* orders by g (+ a constant off the goal): uniform-cost search
+        # is the same order without a heuristic call per state.
+        return uniform_cost_search(task, budget, successors)
+    assert h is not None
+    if search in ("astar", "wastar"):
+        return astar_search(task, h, budget, weight, successors)
+    if search == "gbfs":
+        return greedy_best_first_search(task, h, budget, preferred, successors=successors)
+    if search == "lazy_gbfs":
+        return lazy_greedy_search(task, h, budget, preferred, successors=successors)
+    raise AssertionError(f"search {search!r} in the table but not dispatched")
+
