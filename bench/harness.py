@@ -1,0 +1,377 @@
+"""Shared pieces of the benchmark scripts: where things are, how to run one
+planner process with a wall-time limit and measure it, and the planner
+configurations (ocplan, pyperplan, Fast Downward).
+
+Standard library only: the harness must not depend on the code it measures.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+BENCH_DIR = Path(__file__).resolve().parent
+REPO_DIR = BENCH_DIR.parent
+IPC_DIR = Path(os.environ.get("OCPLAN_IPC_DIR", "/work/shared/benchmarks/ipc"))
+VENV = Path(os.environ.get("OCPLAN_VENV", "/work/venv"))
+PYTHON = VENV / "bin" / "python"
+OCPLAN = VENV / "bin" / "ocplan"
+PYPERPLAN = VENV / "bin" / "pyperplan"
+FAST_DOWNWARD = VENV / "lib" / "python3.11" / "site-packages" / "up_fast_downward" / \
+    "downward" / "fast-downward.py"
+
+
+# --------------------------------------------------------------------------- problems
+
+@dataclass(frozen=True)
+class Problem:
+    domain_name: str
+    name: str            # "p01"
+    domain_file: Path
+    problem_file: Path
+
+    @property
+    def key(self) -> str:
+        return f"{self.domain_name}/{self.name}"
+
+
+def ipc_problems(root: Path = IPC_DIR) -> list[Problem]:
+    """Every ``<domain>/pNN.pddl`` under root, sorted by domain then problem."""
+    out = []
+    for ddir in sorted(p for p in root.iterdir() if p.is_dir()):
+        dom = ddir / "domain.pddl"
+        if not dom.exists():
+            continue
+        for prob in sorted(ddir.glob("p[0-9]*.pddl")):
+            out.append(Problem(ddir.name, prob.stem, dom, prob))
+    return out
+
+
+# --------------------------------------------------------------------------- one measured run
+
+@dataclass
+class Measured:
+    returncode: int | None      # None when killed at the wall-time limit
+    wall_s: float
+    peak_rss_mb: float
+    killed: bool
+    stdout: str
+    stderr: str
+
+
+def _kill_group(pgid: int) -> None:
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
+                 env: dict[str, str] | None = None) -> Measured:
+    """Run argv as its own process group; kill the whole group after
+    hard_limit_s.  Wall time covers the whole process (interpreter start
+    included); peak RSS is the largest of the process and its waited-for
+    children (``os.wait4``'s rusage, in KiB on Linux)."""
+    out_path, err_path = cwd / ".bench-stdout", cwd / ".bench-stderr"
+    with open(out_path, "wb") as fout, open(err_path, "wb") as ferr:
+        start = time.perf_counter()
+        proc = subprocess.Popen(argv, cwd=cwd, stdin=subprocess.DEVNULL, stdout=fout,
+                                stderr=ferr, env=env, start_new_session=True)
+        killed = threading.Event()
+
+        def on_timeout() -> None:
+            killed.set()
+            _kill_group(proc.pid)
+
+        timer = threading.Timer(hard_limit_s, on_timeout)
+        timer.start()
+        try:
+            _, status, usage = os.wait4(proc.pid, 0)
+        finally:
+            wall = time.perf_counter() - start
+            timer.cancel()
+        proc.returncode = os.waitstatus_to_exitcode(status)  # already reaped
+        _kill_group(proc.pid)  # stragglers (e.g. Fast Downward's search component)
+    stdout = out_path.read_text(errors="replace")
+    stderr = err_path.read_text(errors="replace")
+    out_path.unlink()
+    err_path.unlink()
+    return Measured(None if killed.is_set() else proc.returncode, wall,
+                    usage.ru_maxrss / 1024.0, killed.is_set(), stdout, stderr)
+
+
+# --------------------------------------------------------------------------- configurations
+
+@dataclass
+class RunFiles:
+    """The files of one run, all inside a private temporary directory."""
+    workdir: Path
+    domain: Path
+    problem: Path
+    plan: Path
+    time_limit: float
+
+
+@dataclass
+class Outcome:
+    status: str                      # solved, unsolvable, unsolved, timeout, memout, error, unsupported
+    plan_file: Path | None = None
+    expansions: int | None = None
+    cost: int | None = None
+    extra: dict = field(default_factory=dict)
+    note: str = ""
+
+
+@dataclass
+class Config:
+    name: str                 # column "config", e.g. "ocplan-default"
+    planner: str              # column "planner": ocplan, pyperplan, fd
+    description: str
+    argv: Callable[[RunFiles], list[str]]
+    interpret: Callable[[Measured, RunFiles], Outcome]
+
+    def available(self) -> tuple[bool, str]:
+        if self.planner == "ocplan":
+            return OCPLAN.exists(), str(OCPLAN)
+        if self.planner == "pyperplan":
+            return PYPERPLAN.exists(), str(PYPERPLAN)
+        if self.planner == "fd":
+            return FAST_DOWNWARD.exists(), str(FAST_DOWNWARD)
+        return False, "unknown planner"
+
+
+def _first_line(text: str, limit: int = 160) -> str:
+    for line in text.strip().splitlines()[::-1]:
+        if line.strip():
+            return line.strip()[:limit]
+    return ""
+
+
+# ---- ocplan
+
+_OCPLAN_STATUS = {0: "solved", 10: "unsolvable", 11: "unsolved", 20: "timeout", 21: "memout",
+                  2: "error", 3: "unsupported", 70: "error"}
+
+
+def ocplan_config(name: str, search: str | None, heuristic: str | None,
+                  description: str, extra_args: tuple[str, ...] = ()) -> Config:
+    def argv(f: RunFiles) -> list[str]:
+        cmd = [str(OCPLAN), "solve", str(f.problem), "--domain", str(f.domain),
+               "--plan-file", str(f.plan), "--quiet", "--json",
+               "--time-limit", f"{f.time_limit:g}"]
+        if search:
+            cmd += ["--search", search]
+        if heuristic:
+            cmd += ["--heuristic", heuristic]
+        return cmd + list(extra_args)
+
+    def interpret(m: Measured, f: RunFiles) -> Outcome:
+        if m.killed:
+            return Outcome("timeout", note="killed at the hard limit")
+        status = _OCPLAN_STATUS.get(m.returncode, "error")
+        out = Outcome(status)
+        try:
+            data = json.loads(m.stdout.strip().splitlines()[-1])
+        except (json.JSONDecodeError, IndexError):
+            data = None
+        if data is not None:
+            st = data.get("statistics") or {}
+            out.expansions = st.get("expanded")
+            out.cost = data.get("cost")
+            out.extra = {k: st.get(k) for k in ("instantiate_s", "search_s", "facts",
+                                                "operators", "generated", "evaluated")}
+        if status == "solved":
+            out.plan_file = f.plan if f.plan.exists() else None
+            if out.plan_file is None:
+                out.note = "exit 0 but no plan file"
+        elif status in ("error", "unsupported"):
+            out.note = _first_line(m.stderr)
+        return out
+
+    return Config(name, "ocplan", description, argv, interpret)
+
+
+# ---- pyperplan
+
+def pyperplan_config(name: str, search: str, heuristic: str, description: str) -> Config:
+    def argv(f: RunFiles) -> list[str]:
+        return [str(PYPERPLAN), "-s", search, "-H", heuristic, str(f.domain), str(f.problem)]
+
+    def interpret(m: Measured, f: RunFiles) -> Outcome:
+        if m.killed:
+            return Outcome("timeout", note="killed at the hard limit")
+        log = m.stdout + m.stderr
+        exp = re.findall(r"(\d+) Nodes expanded", log)
+        soln = f.problem.with_name(f.problem.name + ".soln")
+        if m.returncode == 0 and soln.exists():
+            return Outcome("solved", plan_file=soln, expansions=int(exp[-1]) if exp else None)
+        if "SemanticError" in log or "ParseError" in log:
+            return Outcome("unsupported", note=_first_line(m.stderr))
+        if m.returncode == 0 and ("No solution could be found" in log
+                                  or "No operators left" in log or "no solution" in log.lower()):
+            return Outcome("unsolved", expansions=int(exp[-1]) if exp else None)
+        if "MemoryError" in log:
+            return Outcome("memout")
+        return Outcome("error", note=_first_line(m.stderr))
+
+    return Config(name, "pyperplan", description, argv, interpret)
+
+
+# ---- Fast Downward
+
+def fd_available() -> bool:
+    try:
+        import importlib.util
+        if importlib.util.find_spec("up_fast_downward") is not None:
+            return True
+    except (ImportError, ValueError):
+        pass
+    return FAST_DOWNWARD.exists()
+
+
+def fd_config(name: str, component_args: list[str], description: str) -> Config:
+    def argv(f: RunFiles) -> list[str]:
+        return [str(PYTHON), str(FAST_DOWNWARD), "--overall-time-limit", f"{int(f.time_limit)}s",
+                "--plan-file", str(f.plan), str(f.domain), str(f.problem), *component_args]
+
+    def interpret(m: Measured, f: RunFiles) -> Outcome:
+        if m.killed:
+            return Outcome("timeout", note="killed at the hard limit")
+        log = m.stdout + m.stderr
+        exp = re.findall(r"Expanded (\d+) state", log)
+        expansions = int(exp[-1]) if exp else None
+        # driver exit codes (driver/returncodes.py): 0 plan found, 10/11 unsolvable,
+        # 12 unsolved (incomplete), 20-24 out of memory/time, 30-37 errors
+        code = m.returncode
+        if code == 0 and f.plan.exists():
+            return Outcome("solved", plan_file=f.plan, expansions=expansions)
+        status = {10: "unsolvable", 11: "unsolvable", 12: "unsolved", 20: "memout",
+                  21: "timeout", 22: "memout", 23: "timeout", 24: "timeout",
+                  34: "unsupported", 37: "unsupported"}.get(code, "error")
+        return Outcome(status, expansions=expansions,
+                       note="" if status != "error" else f"exit {code}: {_first_line(log)}")
+
+    return Config(name, "fd", description, argv, interpret)
+
+
+def builtin_configs() -> dict[str, Config]:
+    cfgs = [
+        ocplan_config("ocplan-default", None, None,
+                      "ocplan default (lazy GBFS + hFF, preferred operators)"),
+        ocplan_config("ocplan-gbfs-hff", "gbfs", "hff", "ocplan eager GBFS + hFF"),
+        ocplan_config("ocplan-astar-lmcut", "astar", "lmcut", "ocplan A* + LM-cut"),
+        pyperplan_config("pyperplan-gbfs-hff", "gbf", "hff", "pyperplan GBFS + hFF"),
+        pyperplan_config("pyperplan-astar-hmax", "astar", "hmax", "pyperplan A* + hmax"),
+        fd_config("fd-lazy-hff", ["--evaluator", "h=ff()", "--search",
+                                  "lazy_greedy([h],preferred=[h])"],
+                  "Fast Downward lazy GBFS + hFF, preferred operators"),
+        fd_config("fd-astar-lmcut", ["--search", "astar(lmcut())"],
+                  "Fast Downward A* + LM-cut"),
+    ]
+    return {c.name: c for c in cfgs}
+
+
+DEFAULT_CONFIGS = ["ocplan-default", "ocplan-gbfs-hff", "ocplan-astar-lmcut",
+                   "pyperplan-gbfs-hff", "fd-lazy-hff", "fd-astar-lmcut"]
+
+
+def resolve_config(spec: str) -> Config:
+    """A built-in name, or ``ocplan:SEARCH:HEURISTIC`` for any ocplan pair."""
+    known = builtin_configs()
+    if spec in known:
+        return known[spec]
+    if spec.startswith("ocplan:"):
+        parts = spec.split(":")
+        if len(parts) != 3 or not parts[1] or not parts[2]:
+            raise ValueError(f"bad config {spec!r}: expected ocplan:SEARCH:HEURISTIC")
+        return ocplan_config(f"ocplan-{parts[1]}-{parts[2]}", parts[1], parts[2],
+                             f"ocplan {parts[1]} + {parts[2]}")
+    raise ValueError(f"unknown config {spec!r}; known: {', '.join(known)} "
+                     f"or ocplan:SEARCH:HEURISTIC")
+
+
+# --------------------------------------------------------------------------- plan validation
+
+def ocplan_validate_available() -> bool:
+    """True when ``ocplan validate`` exists (another engineer's command)."""
+    if not OCPLAN.exists():
+        return False
+    try:
+        r = subprocess.run([str(OCPLAN), "validate", "--help"], capture_output=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return r.returncode == 0
+
+
+def validate_with_ocplan(plan: Path, domain: Path, problem: Path) -> tuple[bool | None, str]:
+    """``ocplan validate --json``: (True/False, reason), or (None, why) if it could not judge."""
+    try:
+        r = subprocess.run([str(OCPLAN), "validate", str(plan), "--domain", str(domain),
+                            "--problem", str(problem), "--json"],
+                           capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        return None, "ocplan validate timed out"
+    if r.returncode not in (0, 1):
+        return None, f"ocplan validate exit {r.returncode}: {_first_line(r.stderr)}"
+    reason = ""
+    try:
+        data = json.loads(r.stdout)
+        sym = data.get("symbolic") or {}
+        reason = str(sym.get("reason") or "")
+    except json.JSONDecodeError:
+        pass
+    return r.returncode == 0, reason
+
+
+def validate_with_plancheck(plan: Path, domain: Path, problem: Path) -> tuple[bool | None, str]:
+    """bench/plancheck.py, in-process (it shares no code with any planner)."""
+    sys.path.insert(0, str(BENCH_DIR))
+    try:
+        import plancheck
+    finally:
+        sys.path.pop(0)
+    try:
+        v = plancheck.check_files(domain, problem, plan)
+    except plancheck.CheckError as e:
+        return None, f"plancheck: {e}"
+    return v.valid, v.reason
+
+
+# --------------------------------------------------------------------------- small helpers
+
+def median(xs: list[float]) -> float | None:
+    return statistics.median(xs) if xs else None
+
+
+def machine_note() -> str:
+    """One line about the machine (CPU model, cores, load)."""
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (0, 0, 0)
+    return (f"{cpu}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, "
+            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start")
+
+
+def fresh_copy(problem: Problem, workdir: Path) -> tuple[Path, Path]:
+    """Copy domain and problem into workdir (pyperplan writes PROBLEM.soln beside it)."""
+    dom = workdir / "domain.pddl"
+    prob = workdir / problem.problem_file.name
+    shutil.copyfile(problem.domain_file, dom)
+    shutil.copyfile(problem.problem_file, prob)
+    return dom, prob

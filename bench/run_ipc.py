@@ -1,0 +1,401 @@
+#!/usr/bin/env python3
+"""Run planners on the IPC benchmark set and write results.csv and summary.md.
+
+Every run is one subprocess with a wall-time limit (default 20 s), timed as
+a whole process; runs are sequential.  Every plan found is checked by an
+independent validator: bench/plancheck.py always, and ``ocplan validate``
+when that command exists.
+
+    python bench/run_ipc.py                                 # all default configs, all 98 problems
+    python bench/run_ipc.py --configs ocplan-default,fd-lazy-hff --domains blocks,gripper
+    python bench/run_ipc.py --configs ocplan:astar:hmax --problems p01,p02 --limit 5
+    python bench/run_ipc.py --summary-only --out bench/results/ipc   # re-summarise a CSV
+
+See bench/README.md.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as _dt
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import harness  # noqa: E402
+import plancheck  # noqa: E402
+
+FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length", "cost",
+          "expansions", "valid", "peak_rss_mb", "exit_code", "instantiate_s", "search_s",
+          "operators", "valid_plancheck", "valid_ocplan", "note"]
+
+
+# --------------------------------------------------------------------------- running
+
+def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace: float,
+            env: dict[str, str], plans_dir: Path, use_ocplan_validate: bool) -> dict:
+    with tempfile.TemporaryDirectory(prefix="ocplan-bench-") as tmp:
+        work = Path(tmp)
+        dom, pfile = harness.fresh_copy(prob, work)
+        files = harness.RunFiles(work, dom, pfile, work / "plan.txt", time_limit)
+        m = harness.run_measured(cfg.argv(files), work, time_limit + grace, env)
+        out = cfg.interpret(m, files)
+        if out.status == "solved" and m.wall_s > time_limit:
+            out = harness.Outcome("timeout", note=f"finished after the limit ({m.wall_s:.2f} s)")
+        row = {"planner": cfg.planner, "config": cfg.name, "domain": prob.domain_name,
+               "problem": prob.name, "status": out.status, "wall_s": f"{m.wall_s:.3f}",
+               "plan_length": "", "cost": "" if out.cost is None else out.cost,
+               "expansions": "" if out.expansions is None else out.expansions,
+               "valid": "", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
+               "exit_code": "" if m.returncode is None else m.returncode,
+               "instantiate_s": out.extra.get("instantiate_s") or "",
+               "search_s": out.extra.get("search_s") or "",
+               "operators": out.extra.get("operators") or "",
+               "valid_plancheck": "", "valid_ocplan": "", "note": out.note}
+        if out.status == "solved" and out.plan_file is not None:
+            plan_copy = plans_dir / cfg.name / f"{prob.domain_name}-{prob.name}.plan"
+            plan_copy.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(out.plan_file, plan_copy)
+            _validate(row, out.plan_file, prob, use_ocplan_validate)
+        elif out.status == "solved":
+            row["valid"] = "no-plan-file"
+    return row
+
+
+def _validate(row: dict, plan: Path, prob: harness.Problem, use_ocplan_validate: bool) -> None:
+    """Fill plan_length, cost (if missing) and the validity columns."""
+    try:
+        steps = plancheck.read_plan(plan.read_text())
+        row["plan_length"] = len(steps)
+    except plancheck.CheckError as e:
+        row["note"] = (row["note"] + f"; unreadable plan: {e}").lstrip("; ")
+    verdicts = []
+    ok, reason = harness.validate_with_plancheck(plan, prob.domain_file, prob.problem_file)
+    row["valid_plancheck"] = {True: "yes", False: "no", None: "unchecked"}[ok]
+    if ok is not None:
+        verdicts.append(ok)
+    if ok is False or ok is None:
+        row["note"] = (row["note"] + f"; plancheck: {reason}").lstrip("; ")
+    if ok is True and row["cost"] == "":
+        v = plancheck.check_files(prob.domain_file, prob.problem_file, plan)
+        row["cost"] = v.cost
+    if use_ocplan_validate:
+        ok2, reason2 = harness.validate_with_ocplan(plan, prob.domain_file, prob.problem_file)
+        row["valid_ocplan"] = {True: "yes", False: "no", None: "unchecked"}[ok2]
+        if ok2 is not None:
+            verdicts.append(ok2)
+        if ok2 is False or ok2 is None:
+            row["note"] = (row["note"] + f"; ocplan validate: {reason2}").lstrip("; ")
+    if not verdicts:
+        row["valid"] = "unchecked"
+    elif all(verdicts):
+        row["valid"] = "yes"
+    elif not any(verdicts):
+        row["valid"] = "no"
+    else:
+        row["valid"] = "disagree"
+
+
+def read_rows(csv_path: Path) -> list[dict]:
+    if not csv_path.exists():
+        return []
+    with open(csv_path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# --------------------------------------------------------------------------- summary
+
+def _f(x: float | None, digits: int = 2) -> str:
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str, list[str]]:
+    """Markdown summary and the headline lines (also printed to stdout)."""
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
+    problems = sorted({(r["domain"], r["problem"]) for r in rows})
+    domains = sorted({d for d, _ in problems})
+    md = list(header)
+
+    def solved(r: dict | None) -> bool:
+        return r is not None and r["status"] == "solved"
+
+    def wall(r: dict) -> float:
+        return float(r["wall_s"])
+
+    md += ["", "## Per configuration", "",
+           "| config | runs | solved | valid plans | invalid | median wall s (solved) "
+           "| median wall s (all runs) | median plan length | median expansions | statuses |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for c in configs:
+        rs = [r for r in rows if r["config"] == c]
+        sol = [r for r in rs if solved(r)]
+        valid = sum(r["valid"] == "yes" for r in sol)
+        invalid = sum(r["valid"] in ("no", "disagree", "no-plan-file") for r in sol)
+        lengths = [float(r["plan_length"]) for r in sol if r["plan_length"]]
+        exps = [float(r["expansions"]) for r in sol if r["expansions"]]
+        counts: dict[str, int] = {}
+        for r in rs:
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+        st = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        md.append(f"| {c} | {len(rs)} | {len(sol)}/{len(rs)} | {valid} | {invalid} | "
+                  f"{_f(harness.median([wall(r) for r in sol]))} | "
+                  f"{_f(harness.median([wall(r) for r in rs]))} | "
+                  f"{_f(harness.median(lengths), 0)} | {_f(harness.median(exps), 0)} | {st} |")
+
+    md += ["", "## Coverage per domain (solved problems)", "",
+           "| domain | problems | " + " | ".join(configs) + " |",
+           "|---|---|" + "---|" * len(configs)]
+    for d in domains:
+        ps = [p for p in problems if p[0] == d]
+        cells = [str(sum(solved(by.get((c, d, p)))
+                         for _, p in ps)) for c in configs]
+        md.append(f"| {d} | {len(ps)} | " + " | ".join(cells) + " |")
+    totals = [str(sum(solved(by.get((c, d, p))) for d, p in problems)) for c in configs]
+    md.append(f"| **total** | {len(problems)} | " + " | ".join(totals) + " |")
+
+    # ---- headline ratios
+    head: list[str] = []
+
+    def coverage(c: str) -> tuple[int, int, int, int]:
+        rs = [r for r in rows if r["config"] == c]
+        sol = [r for r in rs if solved(r)]
+        return (len(sol), len(rs), sum(r["valid"] == "yes" for r in sol),
+                sum(r["valid"] in ("no", "disagree", "no-plan-file") for r in sol))
+
+    if "ocplan-default" in configs:
+        s, n, v, bad = coverage("ocplan-default")
+        ok = s >= 95 and bad == 0 and v == s and n >= n_problems
+        head.append(f"(a) ocplan default coverage: {s}/{n} solved, {v} valid, {bad} invalid "
+                    f"(target >= 95/98, every plan valid): {'MET' if ok else 'NOT MET'}")
+    if "ocplan-astar-lmcut" in configs:
+        s, n, v, bad = coverage("ocplan-astar-lmcut")
+        line = f"(b) A*+LM-cut coverage: ocplan {s}/{n} ({v} valid, {bad} invalid)"
+        if "fd-astar-lmcut" in configs:
+            s2, n2, v2, _ = coverage("fd-astar-lmcut")
+            line += f", Fast Downward {s2}/{n2} (issue: FD 68)"
+        head.append(line)
+
+    def ratio_block(num: str, den: str, subset: list[tuple[str, str]], label: str) -> str | None:
+        ratios = []
+        unsolved = 0
+        for d, p in subset:
+            a, b = by.get((num, d, p)), by.get((den, d, p))
+            if a is None or b is None or not solved(b):
+                continue
+            if not solved(a):
+                unsolved += 1
+            ratios.append(wall(a) / wall(b))  # an unsolved run counts with its (limit) time
+        if not ratios:
+            return None
+        ratios.sort()
+        extra = f", {unsolved} of them unsolved by {num} (counted at their wall time)" \
+            if unsolved else ""
+        return (f"{label}: median {num} / {den} wall = {harness.median(ratios):.3f} "
+                f"over {len(ratios)} problems (min {ratios[0]:.3f}, max {ratios[-1]:.3f}{extra})")
+
+    if "pyperplan-gbfs-hff" in configs:
+        slow = [(d, p) for d, p in problems
+                if solved(by.get(("pyperplan-gbfs-hff", d, p)))
+                and wall(by[("pyperplan-gbfs-hff", d, p)]) >= 1.0]
+        head.append(f"(c) problems where pyperplan GBFS+hFF solves and needs >= 1 s: {len(slow)}")
+        for num, den, label, target in [
+                ("ocplan-gbfs-hff", "pyperplan-gbfs-hff", "    ocplan GBFS+hFF vs pyperplan",
+                 " (target <= 0.1)"),
+                ("ocplan-default", "pyperplan-gbfs-hff", "    ocplan default vs pyperplan", ""),
+                ("ocplan-gbfs-hff", "fd-lazy-hff", "    ocplan GBFS+hFF vs FD lazy", ""),
+                ("ocplan-default", "fd-lazy-hff", "    ocplan default vs FD lazy", ""),
+                ("pyperplan-gbfs-hff", "fd-lazy-hff", "    pyperplan vs FD lazy",
+                 " (issue: 4x-35x)")]:
+            if num in configs and den in configs:
+                line = ratio_block(num, den, slow, label)
+                if line:
+                    met = ""
+                    if target and num == "ocplan-gbfs-hff":
+                        val = float(line.split("= ")[1].split()[0])
+                        met = ": MET" if val <= 0.1 else ": NOT MET"
+                    head.append(line + target + met)
+        if slow:
+            md += ["", "## Problems where pyperplan GBFS+hFF needs >= 1 s (wall seconds)", "",
+                   "| problem | " + " | ".join(c for c in configs) + " |",
+                   "|---|" + "---|" * len(configs)]
+            for d, p in slow:
+                cells = []
+                for c in configs:
+                    r = by.get((c, d, p))
+                    cells.append("-" if r is None else
+                                 (f"{wall(r):.2f}" if solved(r) else f"{r['status']}"))
+                md.append(f"| {d}/{p} | " + " | ".join(cells) + " |")
+    # whole-set ratios against FD, on problems both solve
+    for num, den in [("ocplan-default", "fd-lazy-hff"), ("ocplan-astar-lmcut", "fd-astar-lmcut")]:
+        if num in configs and den in configs:
+            both = [(d, p) for d, p in problems
+                    if solved(by.get((num, d, p))) and solved(by.get((den, d, p)))]
+            line = ratio_block(num, den, both, f"    all problems both solve")
+            if line:
+                head.append(line)
+
+    md += ["", "## Headline figures", ""] + [f"- {h.strip()}" for h in head]
+
+    # ---- weak spots of ocplan
+    ocfgs = [c for c in configs if c.startswith("ocplan")]
+    if ocfgs:
+        md += ["", "## Where ocplan is weak", "",
+               "Unsolved runs, and solved runs taking >= 2 s or >= 5x the Fast Downward "
+               "counterpart (lazy hFF for satisficing configs, A*+LM-cut for A*).", "",
+               "| config | problem | status | wall s | expansions | operators | inst s "
+               "| search s | FD wall s | note |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for c in ocfgs:
+            fd = "fd-astar-lmcut" if "astar" in c else "fd-lazy-hff"
+            for d, p in problems:
+                r = by.get((c, d, p))
+                if r is None:
+                    continue
+                f = by.get((fd, d, p))
+                fd_wall = wall(f) if solved(f) else None
+                slow = solved(r) and (wall(r) >= 2.0 or
+                                      (fd_wall is not None and wall(r) >= 5 * fd_wall))
+                if not solved(r) or slow or r["valid"] not in ("yes", ""):
+                    fd_cell = "-" if f is None else (
+                        f"{fd_wall:.2f}" if fd_wall is not None else f["status"])
+                    md.append(f"| {c} | {d}/{p} | {r['status']}"
+                              f"{'' if r['valid'] in ('yes', '') else ' (valid: ' + r['valid'] + ')'}"
+                              f" | {wall(r):.2f} | {r['expansions'] or '-'} | "
+                              f"{r['operators'] or '-'} | {r['instantiate_s'] or '-'} | "
+                              f"{r['search_s'] or '-'} | {fd_cell} | {r['note'][:80]} |")
+    return "\n".join(md) + "\n", head
+
+
+# --------------------------------------------------------------------------- main
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--configs", default=",".join(harness.DEFAULT_CONFIGS),
+                    help="comma-separated: " + ", ".join(harness.builtin_configs()) +
+                         ", or ocplan:SEARCH:HEURISTIC (default: %(default)s)")
+    ap.add_argument("--domains", help="comma-separated domain names (default: all)")
+    ap.add_argument("--problems", help="comma-separated problem names, e.g. p01,p02")
+    ap.add_argument("--first", type=int, help="only the first N problems of each domain")
+    ap.add_argument("--limit", "--time-limit", dest="time_limit", type=float, default=20.0,
+                    help="wall-time limit per run in seconds (default 20)")
+    ap.add_argument("--grace", type=float, default=1.0,
+                    help="extra seconds before the hard kill (planners get --limit as their own "
+                         "limit; a run finishing after --limit counts as a timeout)")
+    ap.add_argument("--out", default=str(harness.BENCH_DIR / "results" / "ipc"),
+                    help="output directory (default bench/results/ipc)")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep DIR/results.csv and skip runs already in it")
+    ap.add_argument("--hashseed", help="set PYTHONHASHSEED for every run (default: inherit)")
+    ap.add_argument("--no-ocplan-validate", action="store_true",
+                    help="do not use `ocplan validate` even when it exists")
+    ap.add_argument("--summary-only", action="store_true",
+                    help="only rewrite DIR/summary.md from DIR/results.csv")
+    ap.add_argument("--ipc-dir", default=str(harness.IPC_DIR))
+    args = ap.parse_args(argv)
+
+    out = Path(args.out)
+    csv_path = out / "results.csv"
+    all_problems = harness.ipc_problems(Path(args.ipc_dir))
+    n_total = len(all_problems)
+
+    if args.summary_only:
+        rows = read_rows(csv_path)
+        if not rows:
+            print(f"error: no results in {csv_path}", file=sys.stderr)
+            return 2
+        header_path = out / "header.md"
+        header = header_path.read_text().splitlines() if header_path.exists() else \
+            ["# IPC benchmark summary"]
+        text, head = summarize(rows, n_total, header)
+        (out / "summary.md").write_text(text)
+        print("\n".join(head))
+        return 0
+
+    try:
+        configs = [harness.resolve_config(s.strip()) for s in args.configs.split(",") if s.strip()]
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    for cfg in configs:
+        ok, where = cfg.available()
+        if not ok:
+            print(f"error: {cfg.name}: {where} not found", file=sys.stderr)
+            return 2
+    problems = all_problems
+    if args.domains:
+        want = {d.strip() for d in args.domains.split(",")}
+        unknown = want - {p.domain_name for p in problems}
+        if unknown:
+            print(f"error: unknown domain(s): {', '.join(sorted(unknown))}", file=sys.stderr)
+            return 2
+        problems = [p for p in problems if p.domain_name in want]
+    if args.problems:
+        want = {p.strip() for p in args.problems.split(",")}
+        problems = [p for p in problems if p.name in want]
+    if args.first:
+        problems = [p for p in problems if int(p.name[1:]) <= args.first]
+    if not problems:
+        print("error: no problem matches the filters", file=sys.stderr)
+        return 2
+
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    if args.hashseed is not None:
+        env["PYTHONHASHSEED"] = args.hashseed
+    use_val = not args.no_ocplan_validate and harness.ocplan_validate_available()
+    validators = "bench/plancheck.py" + (" and `ocplan validate`" if use_val else
+                                         " only (`ocplan validate` not available)")
+    started = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    header = ["# IPC benchmark summary", "",
+              f"- started: {started}",
+              f"- machine: {harness.machine_note()} (shared with other work: timings are noisy, "
+              f"read medians and ratios)",
+              f"- wall-time limit per run: {args.time_limit:g} s (hard kill after "
+              f"{args.time_limit + args.grace:g} s); whole-process wall time, sequential runs",
+              f"- problems: {len(problems)} of {n_total}; configurations: "
+              + ", ".join(f"`{c.name}` ({c.description})" for c in configs),
+              f"- plan validation: {validators}",
+              f"- PYTHONHASHSEED: {args.hashseed if args.hashseed is not None else 'inherited'}"]
+    (out / "header.md").write_text("\n".join(header) + "\n")
+
+    done: set[tuple[str, str, str]] = set()
+    if args.resume:
+        done = {(r["config"], r["domain"], r["problem"]) for r in read_rows(csv_path)}
+    elif csv_path.exists():
+        csv_path.unlink()
+    new_file = not csv_path.exists()
+    plans_dir = out / "plans"
+    with open(csv_path, "a", newline="") as fcsv:
+        writer = csv.DictWriter(fcsv, fieldnames=FIELDS)
+        if new_file:
+            writer.writeheader()
+        total = len(problems) * len(configs)
+        i = 0
+        for prob in problems:
+            for cfg in configs:
+                i += 1
+                if (cfg.name, prob.domain_name, prob.name) in done:
+                    continue
+                row = run_one(cfg, prob, args.time_limit, args.grace, env, plans_dir, use_val)
+                writer.writerow(row)
+                fcsv.flush()
+                print(f"[{i}/{total}] {cfg.name:22s} {prob.key:32s} {row['status']:11s} "
+                      f"{float(row['wall_s']):7.2f} s  len {row['plan_length'] or '-':>4} "
+                      f"exp {row['expansions'] or '-':>8}  valid {row['valid'] or '-'}"
+                      + (f"  [{row['note'][:60]}]" if row['note'] else ""), flush=True)
+
+    rows = read_rows(csv_path)
+    text, head = summarize(rows, n_total, header)
+    (out / "summary.md").write_text(text)
+    print()
+    print("\n".join(head))
+    print(f"\nwrote {csv_path} and {out / 'summary.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
