@@ -16,7 +16,10 @@ static facts compiled away:
   (schema order, argument tuple).  No id depends on set iteration order, so
   the task is identical under every ``PYTHONHASHSEED``.
 * PDDL applies deletes before adds, so a fact both deleted and added stays
-  true: such facts are removed from the operator's delete list.
+  true: such facts are removed from the operator's delete list.  Effects that
+  cannot change a state are dropped too: adding a precondition, deleting a
+  fact the operator requires to be false.  (This lets relevance analysis see
+  that, e.g., rovers' communicate actions only re-add what they need.)
 * A goal that can never hold stays visible: an unreachable goal atom is kept
   as a fact no operator adds, and a statically false goal literal becomes the
   goal fact ``FALSE_GOAL`` (never added).
@@ -279,6 +282,10 @@ def _ground_operators(action: LiftedAction, found: set, static_preds: frozenset,
         delete -= add  # deletes first, then adds: a fact in both stays true
         pre_neg.discard(None)  # atoms that never become true
         delete.discard(None)
+        # Effects that cannot change the state: adding a precondition (no longer
+        # deleted) or deleting a fact the operator requires to be false.
+        add -= pre
+        delete -= pre_neg
         out.append(Operator(name, args, tuple(sorted(pre)), tuple(sorted(pre_neg)),
                             tuple(sorted(add)), tuple(sorted(delete)), cost))
     return out

@@ -22,8 +22,10 @@ def _objects_of(domain: Domain, problem: Problem) -> dict[str, set[str]]:
 def naive_reachable(domain: Domain, problem: Problem) -> dict[tuple, dict]:
     """(schema name, args) -> {"pre", "pre_neg", "add", "delete"} as sets of
     ground atoms, for every relaxed-reachable ground action, with static atoms
-    (of predicates in no effect) removed from ``pre`` and statically true
-    negative literals removed from ``pre_neg``."""
+    (of predicates in no effect) removed from ``pre``, statically true
+    negative literals removed from ``pre_neg``, and the effects that cannot
+    change a state removed (adds of preconditions, deletes of added facts or
+    of facts required false)."""
     members = _objects_of(domain, problem)
     everything = members.get("object", set())
     effect_preds = {a.predicate for s in domain.schemas for a in (*s.add, *s.delete)}
@@ -70,8 +72,8 @@ def naive_reachable(domain: Domain, problem: Problem) -> dict[tuple, dict]:
                 key = (s.name, tuple(values))
                 if key not in result:
                     add = {g(a) for a in s.add}
-                    result[key] = {"pre": pre, "pre_neg": pre_neg, "add": add,
-                                   "delete": {g(a) for a in s.delete} - add}
+                    result[key] = {"pre": pre, "pre_neg": pre_neg, "add": add - pre,
+                                   "delete": {g(a) for a in s.delete} - add - pre_neg}
                     if not add <= reached:
                         reached |= add
                         changed = True
