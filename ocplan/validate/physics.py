@@ -27,7 +27,32 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
-import pybullet as p
+
+
+def _import_pybullet():
+    """Import pybullet without its "pybullet build time" banner, which C code
+    prints straight to the process's file descriptors."""
+    import os
+    import sys
+
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
+    try:
+        with open(os.devnull, "w") as devnull:
+            for fd in saved:
+                os.dup2(devnull.fileno(), fd)
+            import pybullet
+    finally:
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
+    return pybullet
+
+
+p = _import_pybullet()
 
 from ocplan.errors import InputError
 from ocplan.validate.mapping import PhysicsMapping, StepMeaning
@@ -199,13 +224,17 @@ class Simulator:
     def downward_loads(self, name: str) -> dict[str, float]:
         """Bodies pressing down on ``name`` and the summed normal force of each (N)."""
         out: dict[str, float] = {}
-        for pt in p.getContactPoints(bodyB=self.ids[name], physicsClientId=self.cid):
-            other = self.names.get(pt[1])
-            normal_on_b = np.array(pt[7])
-            if other is None or pt[9] <= 0:
-                continue
-            if float(normal_on_b @ UP) > 0.5:   # the normal on B points at A: A lies above
-                out[other] = out.get(other, 0.0) + float(pt[9])
+        bid = self.ids[name]
+        # Bullet orders a pair either way; contactNormalOnB points from B towards A
+        for as_b, pts in ((True, p.getContactPoints(bodyB=bid, physicsClientId=self.cid)),
+                          (False, p.getContactPoints(bodyA=bid, physicsClientId=self.cid))):
+            for pt in pts:
+                other = self.names.get(pt[1] if as_b else pt[2])
+                if other is None or pt[9] <= 0:
+                    continue
+                towards_other = np.array(pt[7]) * (1.0 if as_b else -1.0)
+                if float(towards_other @ UP) > 0.5:   # the other body lies above and presses down
+                    out[other] = out.get(other, 0.0) + float(pt[9])
         return {k: v for k, v in out.items() if v > self.config.support_force_n}
 
     def image(self, world: World, width: int = 320, height: int = 240,
@@ -214,11 +243,22 @@ class Simulator:
         for pos, color in markers:
             vs = p.createVisualShape(p.GEOM_SPHERE, radius=0.008, rgbaColor=list(color), physicsClientId=self.cid)
             p.createMultiBody(0, -1, vs, list(pos), physicsClientId=self.cid)
+        # a white square on each movable body's own "on" (+z) face shows its orientation
+        for name, pose in self.poses().items():
+            body = world.bodies.get(name)
+            if body is None or body.static:
+                continue
+            half = [body.half[0] * 0.6, body.half[1] * 0.6, 0.0008]
+            vs = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[1, 1, 1, 1],
+                                     physicsClientId=self.cid)
+            center = pose.position + pose.rotation @ np.array([0, 0, body.half[2] + 0.0008])
+            p.createMultiBody(0, -1, vs, list(center), list(quaternion_from_matrix(pose.rotation)),
+                              physicsClientId=self.cid)
         statics = [world.poses[n].position for n in world.poses if world.bodies[n].static] or \
             [pose.position for pose in world.poses.values()] or [np.zeros(3)]
         target = np.mean(statics, axis=0) + np.array([0, 0, 0.08])
         span = max(0.3, float(np.ptp(np.array(statics)[:, 0])) + 0.3)
-        view = p.computeViewMatrixFromYawPitchRoll(list(target), span * 1.25, 0, -22, 0, 2,
+        view = p.computeViewMatrixFromYawPitchRoll(list(target), span * 0.95, 0, -24, 0, 2,
                                                    physicsClientId=self.cid)
         proj = p.computeProjectionMatrixFOV(45, width / height, 0.01, 10, physicsClientId=self.cid)
         _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,

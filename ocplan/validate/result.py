@@ -150,8 +150,8 @@ class PhysicsResult:
             "failed_step": self.failed_step,
             "action": self.action,
             "check": self.check,
-            "reason": self.message or (self.reason.value if self.reason else None),
-            "kind": self.reason.value if self.reason else None,
+            "reason": self.reason.value if self.reason else None,   # geometry / force / ...
+            "message": self.message,
             "max_displacement_m": _num(self.max_displacement_m),
             "scene": self.scene_source,
             "seconds": round(self.seconds, 4),
@@ -194,9 +194,29 @@ class ValidationReport:
         return out
 
     def text(self) -> str:
+        """The full VAL-like report."""
         from ocplan.validate.report import format_report
 
         return format_report(self)
+
+    def summary(self) -> str:
+        """One or two lines: the verdict of each check that ran."""
+        sym = self.symbolic
+        if sym.valid:
+            out = [f"; validation: symbolic VALID (value {sym.cost:g}, {sym.steps_checked} steps)"]
+        elif sym.failed_step is None:
+            out = [f"; validation: symbolic INVALID: {sym.message}"]
+        else:
+            out = [f"; validation: symbolic INVALID at step {sym.failed_step} {sym.action}: {sym.message}"]
+        ph = self.physics
+        if ph is not None:
+            if ph.valid:
+                out.append(f"; validation: physics VALID (max displacement {ph.max_displacement_m * 1000:.3f} mm, "
+                           f"{ph.seconds:.2f} s)")
+            else:
+                out.append(f"; validation: physics INVALID at step {ph.failed_step} {ph.action}: "
+                           f"{ph.check}: {ph.message}")
+        return "\n".join(out)
 
 
 def _num(x: float | None) -> float | None:

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
-from ocplan.pddl.ast import Atom, Condition, Constant, Domain, Not, Problem, Schema, Variable, literals
+from ocplan.pddl.ast import Atom, Condition, Domain, Not, Problem, Schema, Variable, literals
 from ocplan.validate.result import GroundAtom, Reason, SymbolicResult, atom_text
 
 
@@ -51,6 +51,9 @@ class SymbolicValidator:
         for p in (*domain.constants, *problem.objects):
             self.object_types.setdefault(p.name, p.types)
         self.schemas: dict[str, Schema] = {s.name: s for s in domain.schemas}
+        # as in Fast Downward and VAL: action costs count under a total-cost metric,
+        # otherwise the value of a plan is its length
+        self.counts_costs = domain.uses_costs and problem.metric is not None
         self.init: frozenset[GroundAtom] = frozenset(
             (a.predicate, *(str(t.name) for t in a.args)) for a in problem.init if a.predicate != "="
         )
@@ -117,7 +120,7 @@ class SymbolicValidator:
             adds = [self._ground(a, binding) for a in schema.add]
             state.difference_update(deletes)
             state.update(adds)
-            cost += schema.cost if self.domain.uses_costs else 1
+            cost += schema.cost if self.counts_costs else 1
         goal_unsat = self.unsatisfied(self.problem.goal, {}, state)
         warnings = []
         n = len(plan)
