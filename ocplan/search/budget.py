@@ -24,7 +24,7 @@ CHECK_MASK = CHECK_EVERY - 1
 # ru_maxrss is in KiB on Linux and in bytes on macOS.
 _RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
 
-ProgressCallback = Callable[[SearchStats], None]
+ProgressCallback = Callable[[dict], None]
 
 
 def peak_rss_mb() -> float:
@@ -48,7 +48,6 @@ class Budget:
         # check() runs once per CHECK_EVERY expansions (or evaluations).
         self._progress_call_mask = progress_interval // CHECK_EVERY - 1
         self._calls = 0
-        self.stats = SearchStats()
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -64,11 +63,9 @@ class Budget:
             return Status.MEMOUT
         self._calls += 1
         if self.progress is not None and not self._calls & self._progress_call_mask:
-            st = self.stats
-            st.expanded, st.generated, st.evaluated = expanded, generated, evaluated
-            st.search_seconds = now - self.start
-            st.extra["states"] = n_states
-            self.progress(st)
+            self.progress({"expanded": expanded, "generated": generated,
+                           "evaluated": evaluated, "states": n_states,
+                           "seconds": round(now - self.start, 3)})
         return None
 
     def timed_out(self) -> bool:

@@ -107,9 +107,10 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
     """Search ``task`` with the named search and heuristic.
 
     ``heuristic=None`` takes the search's default (hff for the greedy searches,
-    lmcut for astar); bfs and ucs take no heuristic.  ``weight`` is for astar and
+    lmcut for astar); bfs and ucs ignore the heuristic.  ``weight`` is for astar and
     wastar, ``preferred`` (use preferred operators) for gbfs and lazy_gbfs.
-    ``progress(stats)`` is called every ``progress_interval`` expansions (a power
+    ``progress(info)`` (a dict: expanded, generated, evaluated, states, seconds)
+    is called every ``progress_interval`` expansions (a power
     of two).  Limits cover the whole call, set-up included.  Bad names or values
     raise ``InputError``.
     """
@@ -119,22 +120,22 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
     if heuristic is not None and heuristic not in HEURISTICS:
         raise InputError(f"unknown heuristic {heuristic!r}; valid heuristics: "
                          f"{_names(HEURISTICS)}")
-    if not spec.uses_heuristic and heuristic not in (None, "blind"):
-        raise InputError(f"search {search!r} uses no heuristic (got {heuristic!r}); "
-                         f"searches with a heuristic: "
-                         f"{', '.join(n for n, s in SEARCHES.items() if s.uses_heuristic)}")
     if weight is not None:
-        if spec.default_weight is None:
+        if spec.default_weight is None and weight != 1:
             raise InputError(f"search {search!r} takes no weight; use astar or wastar")
         if not isinstance(weight, (int, float)) or not math.isfinite(weight) or weight < 1:
             raise InputError(f"weight must be a finite number >= 1, got {weight!r}")
     if preferred is not None and spec.default_preferred is None:
         raise InputError(f"search {search!r} does not use preferred operators; "
                          f"use gbfs or lazy_gbfs")
-    for what, value in (("time limit", time_limit), ("memory limit", memory_limit_mb)):
-        if value is not None and (not isinstance(value, (int, float)) or not value > 0):
-            raise InputError(f"{what} must be a positive number, got {value!r}")
-    h_name = heuristic if heuristic is not None else spec.default_heuristic
+    if time_limit is not None and (not isinstance(time_limit, (int, float))
+                                   or not time_limit >= 0):
+        raise InputError(f"time limit must be a number >= 0, got {time_limit!r}")
+    if memory_limit_mb is not None and (not isinstance(memory_limit_mb, (int, float))
+                                        or not memory_limit_mb > 0):
+        raise InputError(f"memory limit must be a positive number, got {memory_limit_mb!r}")
+    # bfs and ucs ignore a heuristic (the CLI passes its default to every search).
+    h_name = (heuristic or spec.default_heuristic) if spec.uses_heuristic else None
     w = float(weight if weight is not None else spec.default_weight or 1.0)
     pref = spec.default_preferred if preferred is None else preferred
     if pref and h_name is not None and not HEURISTICS[h_name].preferred_operators:
@@ -153,7 +154,11 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
         t1 = time.perf_counter()
         h = make_heuristic(h_name, task) if spec.uses_heuristic else None
         t2 = time.perf_counter()
-        result = _run(search, task, h, budget, w, bool(pref), successors)
+        if budget.timed_out():  # set-up alone used the time
+            result = SearchResult(Status.TIMEOUT, None,
+                                  SearchStats(search_seconds=budget.elapsed()))
+        else:
+            result = _run(search, task, h, budget, w, bool(pref), successors)
     except MemoryError:
         result = SearchResult(Status.MEMOUT, None,
                               SearchStats(search_seconds=budget.elapsed()))

@@ -1,0 +1,125 @@
+import math
+
+import pytest
+
+from ocplan.search.heuristics import (
+    BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, HMaxHeuristic,
+    LMCutHeuristic,
+)
+from ocplan.search.heuristics.base import make_decoder
+from ocplan.task.strips import bits
+
+from search_randomtasks import random_task
+from search_reference import optimal_cost, reachable_states
+from search_toytasks import (
+    detour_task, door_task, relaxed_solvable_unsolvable_task, relaxed_unreachable_task,
+    zero_cost_task,
+)
+
+ALL = [BlindHeuristic, GoalCountHeuristic, HMaxHeuristic, HAddHeuristic, HFFHeuristic,
+       LMCutHeuristic]
+ADMISSIBLE = [BlindHeuristic, HMaxHeuristic, LMCutHeuristic]
+
+
+def test_declared_properties():
+    assert [h.name for h in ALL] == ["blind", "goalcount", "hmax", "hadd", "hff", "lmcut"]
+    assert {h for h in ALL if h.admissible} == set(ADMISSIBLE)
+    assert {h for h in ALL if h.preferred_operators} == {HFFHeuristic}
+
+
+@pytest.mark.parametrize("unit,expected", [
+    (False, {"blind": 1, "goalcount": 2, "hmax": 2, "hadd": 4, "hff": 3, "lmcut": 3}),
+    (True, {"blind": 1, "goalcount": 2, "hmax": 2, "hadd": 3, "hff": 3, "lmcut": 3}),
+])
+def test_pinned_values_on_the_detour_task(unit, expected):
+    task = detour_task(unit=unit)
+    got = {h.name: h(task)(task.init) for h in ALL}
+    assert got == expected
+
+
+def test_hff_relaxed_plan_and_preferred_operators():
+    task = detour_task(unit=False)
+    hff = HFFHeuristic(task)
+    h, plan = hff.plan_function(task.init)
+    assert h == 3 and sorted(plan) == [0, 1, 3]  # move a-b, move b-c, work b
+    h, preferred = hff.preferred_function(task.init)
+    assert h == 3 and preferred == [0]  # only move a-b is applicable
+
+
+def test_goal_states_get_zero():
+    task = detour_task()
+    goal_state = 0b1100
+    for h in ALL:
+        assert h(task)(goal_state) == 0, h.name
+
+
+def test_relaxed_unreachable_goal_is_infinite_for_relaxation_heuristics():
+    task = relaxed_unreachable_task()
+    for h in (HMaxHeuristic, HAddHeuristic, HFFHeuristic, LMCutHeuristic):
+        assert h(task)(task.init) == math.inf, h.name
+    assert HFFHeuristic(task).preferred_function(task.init)[0] == math.inf
+    # Negative preconditions are ignored by the relaxation: finite here.
+    trap = relaxed_solvable_unsolvable_task()
+    assert HMaxHeuristic(trap)(trap.init) == 2
+
+
+def test_negative_goal_and_preconditions_are_ignored_soundly():
+    task = door_task()
+    hstar = optimal_cost(task)
+    assert hstar == 4
+    for h in ADMISSIBLE:
+        assert h(task)(task.init) <= hstar
+
+
+def test_zero_cost_operators():
+    task = zero_cost_task()
+    assert HMaxHeuristic(task)(task.init) == 2
+    assert LMCutHeuristic(task)(task.init) == 2
+    assert HAddHeuristic(task)(task.init) == 2
+    assert HFFHeuristic(task)(task.init) == 2
+
+
+@pytest.mark.parametrize("seed", range(60))
+@pytest.mark.parametrize("costs", [False, True])
+def test_admissible_heuristics_never_exceed_the_optimal_cost(seed, costs):
+    task = random_task(seed, n_facts=7, n_ops=14, costs=costs, zero_costs=costs)
+    hs = {cls.name: cls(task) for cls in ALL}
+    for s in reachable_states(task):
+        hstar = optimal_cost(task, s)
+        values = {name: h(s) for name, h in hs.items()}
+        if hstar is None:
+            continue
+        for cls in ADMISSIBLE:
+            assert values[cls.name] <= hstar, (cls.name, s)
+        # LM-cut dominates hmax; the relaxation heuristics agree on dead ends.
+        assert values["lmcut"] >= values["hmax"]
+        assert values["hadd"] >= values["hmax"]
+        if costs:  # hFF with hadd supporters (the non-layered variant) <= hadd
+            assert values["hff"] <= values["hadd"]
+    for s in reachable_states(task):
+        finite = [hs[n](s) < math.inf for n in ("hmax", "hadd", "hff", "lmcut")]
+        assert len(set(finite)) == 1
+        if not finite[0]:
+            assert optimal_cost(task, s) is None  # dead ends are true dead ends
+
+
+def test_layered_and_dijkstra_hff_agree_on_dead_ends_and_goal_zero():
+    for seed in range(20):
+        task = random_task(seed, n_facts=7, n_ops=14)
+        layered, general = HFFHeuristic(task), HFFHeuristic(task, unit_layered=False)
+        for s in reachable_states(task):
+            a, b = layered(s), general(s)
+            assert (a == math.inf) == (b == math.inf)
+            assert (a == 0) == (b == 0)
+
+
+@pytest.mark.parametrize("n", [1, 7, 8, 9, 64, 300, 2100, 2300])
+def test_decoder_matches_bits(n):
+    import random
+
+    rng = random.Random(n)
+    decode = make_decoder(n)
+    for _ in range(20):
+        s = rng.getrandbits(n)
+        assert decode(s) == bits(s)
+    assert decode(0) == []
