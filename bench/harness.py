@@ -76,6 +76,13 @@ def _kill_group(pgid: int) -> None:
         pass
 
 
+def exit_on_sigterm() -> None:
+    """Turn SIGTERM into SystemExit, so that run_measured kills the running planner."""
+    def handler(signum, frame):
+        raise SystemExit(128 + signum)
+    signal.signal(signal.SIGTERM, handler)
+
+
 def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
                  env: dict[str, str] | None = None) -> Measured:
     """Run argv as its own process group; kill the whole group after
@@ -97,9 +104,12 @@ def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
         timer.start()
         try:
             _, status, usage = os.wait4(proc.pid, 0)
-        finally:
-            wall = time.perf_counter() - start
+        except BaseException:  # interrupted (Ctrl-C, SIGTERM): take the planner down too
             timer.cancel()
+            _kill_group(proc.pid)
+            raise
+        wall = time.perf_counter() - start
+        timer.cancel()
         proc.returncode = os.waitstatus_to_exitcode(status)  # already reaped
         _kill_group(proc.pid)  # stragglers (e.g. Fast Downward's search component)
     stdout = out_path.read_text(errors="replace")

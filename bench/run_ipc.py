@@ -296,6 +296,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="only rewrite DIR/summary.md from DIR/results.csv")
     ap.add_argument("--ipc-dir", default=str(harness.IPC_DIR))
     args = ap.parse_args(argv)
+    harness.exit_on_sigterm()
 
     out = Path(args.out)
     csv_path = out / "results.csv"
