@@ -270,6 +270,49 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
     return "\n".join(md) + "\n", head
 
 
+def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int:
+    """Re-check the stored plans of a finished (or running) benchmark."""
+    csv_path = out / "results.csv"
+    rows = read_rows(csv_path)
+    if not rows:
+        print(f"error: no results in {csv_path}", file=sys.stderr)
+        return 2
+    use_val = want_ocplan and harness.ocplan_validate_available()
+    index = {p.key: p for p in harness.ipc_problems(ipc_dir)}
+    checked = 0
+    for r in rows:
+        if r["status"] != "solved":
+            continue
+        plan = out / "plans" / r["config"] / f"{r['domain']}-{r['problem']}.plan"
+        prob = index.get(f"{r['domain']}/{r['problem']}")
+        if prob is None or not plan.exists():
+            continue
+        r["note"] = "; ".join(part for part in r["note"].split("; ")
+                              if not part.startswith(("plancheck:", "ocplan validate:")))
+        r["valid_plancheck"] = r["valid_ocplan"] = ""
+        _validate(r, plan, prob, use_val)
+        checked += 1
+    tmp = csv_path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(csv_path)
+    header_path = out / "header.md"
+    header = header_path.read_text().splitlines() if header_path.exists() else \
+        ["# IPC benchmark summary"]
+    validators = "bench/plancheck.py" + (" and `ocplan validate`" if use_val else " only")
+    header = [h for h in header if not h.startswith("- plan validation:")]
+    header.append(f"- plan validation: {validators} (re-checked after the runs, "
+                  f"{_dt.datetime.now(_dt.timezone.utc):%H:%M UTC})")
+    header_path.write_text("\n".join(header) + "\n")
+    text, head = summarize(rows, n_total, header)
+    (out / "summary.md").write_text(text)
+    print(f"re-checked {checked} plans with {validators}")
+    print("\n".join(head))
+    return 0
+
+
 # --------------------------------------------------------------------------- main
 
 def main(argv: list[str] | None = None) -> int:
@@ -294,6 +337,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="do not use `ocplan validate` even when it exists")
     ap.add_argument("--summary-only", action="store_true",
                     help="only rewrite DIR/summary.md from DIR/results.csv")
+    ap.add_argument("--revalidate", action="store_true",
+                    help="re-check every stored plan of DIR (DIR/plans) with the validators "
+                         "available now, update DIR/results.csv and the summary")
     ap.add_argument("--ipc-dir", default=str(harness.IPC_DIR))
     args = ap.parse_args(argv)
     harness.exit_on_sigterm()
@@ -302,6 +348,9 @@ def main(argv: list[str] | None = None) -> int:
     csv_path = out / "results.csv"
     all_problems = harness.ipc_problems(Path(args.ipc_dir))
     n_total = len(all_problems)
+
+    if args.revalidate:
+        return revalidate(out, Path(args.ipc_dir), n_total, not args.no_ocplan_validate)
 
     if args.summary_only:
         rows = read_rows(csv_path)
