@@ -37,7 +37,10 @@ domain can declare it too.  Format (all keys but ``format``, ``faces`` and
                   "orientation": "?axis-obj"},
         "noop":  {"kind": "none"}}}
 
-An action role is ``"?param"`` (the step's argument) or a literal name.  In a
+An action role is ``"?param"`` (the step's argument) or a literal name.  A
+place's ``"placement"`` is ``"centered"`` (default: the object goes to the centre
+of the face, which must be free there) or ``"free-spot"`` (the first free spot
+of the face, centre first: a tray carrying several cups).  In a
 place, ``object_face`` may be left out when ``orientation`` is given (the face
 that orientation puts down), and ``location_face`` may be ``"up"`` or left out
 (the location's face that points up when the step starts).
@@ -58,7 +61,7 @@ AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
 KINDS = ("pick", "place", "none")
 ROLES = {
     "pick": ("object", "location", "grasp_face", "object_face", "location_face"),
-    "place": ("object", "location", "grasp_face", "object_face", "location_face", "orientation"),
+    "place": ("object", "location", "grasp_face", "object_face", "location_face", "orientation", "placement"),
     "none": (),
 }
 STATE_KEYS = {
@@ -110,6 +113,10 @@ class StepMeaning:
     object_face: str | None = None
     location_face: str | None = None   # None: the location's upward face
     orientation: str | None = None
+    placement: str = "centered"        # or "free-spot": anywhere free on the face
+
+
+PLACEMENTS = ("centered", "free-spot")
 
 
 @dataclass(frozen=True)
@@ -145,6 +152,7 @@ class PhysicsMapping:
             kind=meaning.kind, object=value("object"), location=value("location"),
             grasp_face=value("grasp_face"), object_face=value("object_face"),
             location_face=None if loc_face == "up" else loc_face, orientation=value("orientation"),
+            placement=meaning.roles.get("placement", "centered"),
         )
 
     def face_axis(self, face: str) -> str:
@@ -245,6 +253,8 @@ def mapping_from_json(data: Any, source: str = "<physics>", domain: Domain | Non
         bad = sorted(set(roles) - set(ROLES[kind]))
         if bad:
             raise _fail(source, f"actions.{name}: unknown role(s) {', '.join(bad)} for a {kind}")
+        if roles.get("placement", "centered") not in PLACEMENTS:
+            raise _fail(source, f"actions.{name}.placement: expected one of {', '.join(PLACEMENTS)}")
         if kind in ("pick", "place") and "object" not in roles:
             raise _fail(source, f"actions.{name}: a {kind} needs \"object\"")
         if kind == "place" and "location" not in roles:
@@ -257,7 +267,7 @@ def mapping_from_json(data: Any, source: str = "<physics>", domain: Domain | Non
                 raise _fail(source, f"actions.{name}: the domain {domain.name!r} has no action {name!r}")
             params = {p.name for p in schema.params}
             for role, v in roles.items():
-                if v.startswith("?") and v[1:] not in params:
+                if role != "placement" and v.startswith("?") and v[1:] not in params:
                     raise _fail(source, f"actions.{name}.{role}: {v} is not a parameter of {name!r} "
                                         f"(parameters: {', '.join('?' + p.name for p in schema.params)})")
         actions[name] = ActionMeaning(kind, roles)

@@ -473,13 +473,16 @@ class Replay:
                                    f"face {loc_face} of {loc} does not point up (cos {up:.2f}): "
                                    f"it cannot carry {obj}", value=up))
 
-        pose = pose_against(loc_body, loc_pose, loc_axis, body, R)
+        offset = self._free_spot(obj, body, R, loc, loc_axis) if m.placement == "free-spot" else None
+        pose = pose_against(loc_body, loc_pose, loc_axis, body, R, offset)
         sim.build(w)
         sim.step(cfg.settle_s)
         baseline = sim.poses()
-        # the location's face over the footprint of the incoming object, in loc's frame
+        # the location's face under the footprint of the incoming object, in loc's frame
         foot = np.abs(loc_pose.rotation.T) @ world_half_extents(body, R)
         center, rot, half = _probe(loc_body, baseline[loc], loc_axis, cfg, footprint=foot)
+        if offset is not None:
+            center = center + offset - n * float(offset @ n)
         hits = sim.probe_hits(center, rot, half, [x for x in sim.ids if x != loc])
         checks.append(CheckOutcome("location-face-free", "geometry", not hits,
                                    f"face {loc_face} of {loc} is blocked by {', '.join(hits)}" if hits
@@ -520,6 +523,34 @@ class Replay:
         w.poses[obj] = pose
         w.held = None
         return d, r
+
+    def _free_spot(self, obj: str, body: Body, R: np.ndarray, loc: str, loc_axis: np.ndarray) -> np.ndarray:
+        """In-plane offset from the centre of a face to the first spot where the object's
+        footprint overlaps no other body (centre first, then outwards, row by row)."""
+        w = self.world
+        loc_body, loc_pose = w.bodies[loc], w.poses[loc]
+        n = loc_pose.rotation @ loc_axis
+        ext = world_half_extents(body, R)
+        face_ext = world_half_extents(loc_body, loc_pose.rotation)
+        k = int(np.argmax(np.abs(n)))
+        u, v = [i for i in range(3) if i != k]
+        step_u, step_v = 2 * ext[u] + 0.01, 2 * ext[v] + 0.01
+        nu = max(0, int((face_ext[u] - ext[u]) // step_u))
+        nv = max(0, int((face_ext[v] - ext[v]) // step_v))
+        spots = sorted(((i * step_u) ** 2 + (j * step_v) ** 2, i, j)
+                       for i in range(-nu, nu + 1) for j in range(-nv, nv + 1))
+        for _, i, j in spots:
+            offset = np.zeros(3)
+            offset[u], offset[v] = i * step_u, j * step_v
+            cand = pose_against(loc_body, loc_pose, loc_axis, body, R, offset)
+            if not any(self._overlaps(cand.position, ext, name) for name in w.poses if name not in (obj, loc)):
+                return offset
+        return np.zeros(3)   # no room: the centre, where the checks will fail
+
+    def _overlaps(self, center: np.ndarray, ext: np.ndarray, name: str, clearance: float = 0.002) -> bool:
+        pose, body = self.world.poses[name], self.world.bodies[name]
+        other_ext = world_half_extents(body, pose.rotation)
+        return bool(np.all(np.abs(center - pose.position) < ext + other_ext + clearance))
 
     def other(self) -> None:
         if self.render:

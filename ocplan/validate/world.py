@@ -165,7 +165,7 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
             if b is not None:
                 static_names.add(b["object"])
     names = sorted({n for pair in contacts for n in pair} | ({held[0]} if held else set())
-                   | {n for n in mapping.static_bodies if any(n in f[1:] for f in facts)})
+                   | {n for n in static_names if n in (object_types or {}) or any(n in f[1:] for f in facts)})
     others = {o for (_, o) in contacts}
     bodies: dict[str, Body] = {}
     poses: dict[str, Pose] = {}
