@@ -272,54 +272,76 @@ def _ground(atom: Atom) -> GroundAtom:
 
 def _ground_operators(action: LiftedAction, found: set, static_preds: frozenset,
                       fact_id: dict, cost: int) -> list[Operator]:
-    """The operators of one schema, in argument order."""
-    ground = _fact_id_function(action, static_preds, fact_id)
-    tail = list(action.slot_values[action.n_params:])
-    name = action.name
-    out = []
-    for args in sorted(found):
-        pre, pre_neg, add, delete = ground([*args, *tail])
-        delete -= add  # deletes first, then adds: a fact in both stays true
-        pre_neg.discard(None)  # atoms that never become true
-        delete.discard(None)
-        # Effects that cannot change the state: adding a precondition (no longer
-        # deleted) or deleting a fact the operator requires to be false.
-        add -= pre
-        delete -= pre_neg
-        out.append(Operator(name, args, tuple(sorted(pre)), tuple(sorted(pre_neg)),
-                            tuple(sorted(add)), tuple(sorted(delete)), cost))
-    return out
+    """The operators of one schema, in argument order.  ``fact_id`` holds the
+    atoms that can become true; an effect or negative precondition on any
+    other atom is dropped (it cannot change or falsify a state)."""
+    build = _operator_builder(action, static_preds)
+    return build(sorted(found), fact_id, fact_id.get, Operator, cost)
 
 
-def _fact_id_function(action: LiftedAction, static_preds: frozenset, fact_id: dict):
-    """A function from a complete binding to the fact-id sets (pre, pre_neg, add,
-    delete), with ``None`` standing for an atom that is no fact.
+def _operator_builder(action: LiftedAction, static_preds: frozenset):
+    """A function that turns argument tuples into ``Operator`` objects.
 
-    It is generated as Python source, one set display per list, because this
-    loop runs once per operator (tens of thousands of times) and an interpreted
-    loop over atom templates was most of instantiation's time."""
-    pred_slot = {}
-    for s in range(len(action.slot_values) - 1, action.n_params - 1, -1):
-        pred_slot[action.slot_values[s]] = s
+    It is generated as Python source, because this loop runs once per
+    operator (tens of thousands of times) and an interpreted loop over atom
+    templates was most of instantiation's time.  The generated code unpacks
+    the arguments into locals ``v0, v1, ...``, looks each distinct atom up
+    once (``f0, f1, ...``; a delete effect is usually also a precondition),
+    and applies the effect rules (delete before add; no effects that cannot
+    change a state)."""
+    n = action.n_params
+    lines: list[str] = []
+    local_of: dict[tuple, str] = {}
 
-    def display(atoms: tuple, lookup: str) -> str:
-        items = []
-        for pred, slots in atoms:
-            if pred in static_preds and lookup == "fid":
-                continue  # compiled away
-            parts = [f"b[{pred_slot[pred]}]", *(f"b[{s}]" for s in slots)]
-            key = f"({', '.join(parts)},)"
-            items.append(f"fid[{key}]" if lookup == "fid" else f"get({key})")
-        return "{" + ", ".join(items) + "}" if items else "set()"
+    def term(s: int) -> str:
+        return f"v{s}" if s < n else repr(action.slot_values[s])
 
-    source = (
-        "def ground(b):\n"
-        f"    return ({display(action.pos, 'fid')}, {display(action.neg_fluent, 'get')},\n"
-        f"            {display(action.add, 'fid')}, {display(action.delete, 'get')})\n"
-    )
-    namespace: dict = {"fid": fact_id, "get": fact_id.get}
-    exec(compile(source, f"<ground {action.name}>", "exec"), namespace)
-    return namespace["ground"]
+    def fact(pred: str, slots: tuple, may_be_missing: bool) -> str:
+        key = (pred, slots)
+        if key not in local_of:
+            local_of[key] = name = f"f{len(local_of)}"
+            atom = "(" + ", ".join([repr(pred), *map(term, slots)]) + ",)"
+            lookup = f"get({atom})" if may_be_missing else f"fid[{atom}]"
+            lines.append(f"        {name} = {lookup}")
+        return local_of[key]
+
+    def display(names: list[str]) -> str:
+        return "{" + ", ".join(dict.fromkeys(names)) + "}" if names else "set()"
+
+    pre = [fact(p, s, False) for p, s in action.pos if p not in static_preds]
+    add = [fact(p, s, False) for p, s in action.add]
+    pre_neg = [fact(p, s, True) for p, s in action.neg_fluent]
+    delete = [fact(p, s, True) for p, s in action.delete]
+    body = [
+        f"        ({''.join(f'v{i}, ' for i in range(n))}) = args" if n else "",
+        *lines,
+        f"        pre = {display(pre)}",
+        f"        add = {display(add)}",
+        f"        delete = {display(delete)}",
+        "        delete.discard(None)  # atoms that never become true",
+        "        delete -= add  # deletes first, then adds: a fact in both stays true",
+        "        add -= pre  # already true",
+    ]
+    if pre_neg:
+        body += [f"        pre_neg = {display(pre_neg)}",
+                 "        pre_neg.discard(None)",
+                 "        delete -= pre_neg  # already false",
+                 "        pre_neg = tuple(sorted(pre_neg))"]
+    else:
+        body.append("        pre_neg = ()")
+    source = "\n".join([
+        "def build(arg_tuples, fid, get, Operator, cost):",
+        "    out = []",
+        "    for args in arg_tuples:",
+        *body,
+        f"        out.append(Operator({action.name!r}, args, tuple(sorted(pre)), pre_neg,",
+        "                            tuple(sorted(add)), tuple(sorted(delete)), cost))",
+        "    return out",
+        "",
+    ])
+    namespace: dict = {}
+    exec(compile(source, f"<instantiate {action.name}>", "exec"), namespace)
+    return namespace["build"]
 
 
 # --- goal ----------------------------------------------------------------------

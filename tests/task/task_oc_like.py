@@ -39,7 +39,6 @@ def init_atoms(n: int) -> list[str]:
     below: dict[str, str] = {}
     for i, b in enumerate(bs):
         below[b] = TABLES[i] if i < len(TABLES) else bs[i - 1 if i > len(TABLES) else 0]
-    supports = set(below.values())
     for b in bs:
         atoms.append(f"oc bottom {b} {below[b]}")
         atoms.append(f"force {b} top")
@@ -51,7 +50,6 @@ def init_atoms(n: int) -> list[str]:
     for t in TABLES:
         on_top = [c for c in bs if below[c] == t]
         atoms.append(f"oc top {t} {on_top[0] if on_top else 'air'}")
-    del supports
     return atoms
 
 
@@ -61,12 +59,13 @@ def goal_atoms(n: int) -> list[str]:
 
 
 def objects(n: int) -> str:
-    return " ".join([*blocks(n), *TABLES, *SIDES, "air", "hand"])
+    return " ".join([*blocks(n), *TABLES, *SIDES])
 
 
 def oc_like(n: int = 4):
     d = domain([schema("pick", PARAMS, PICK_PRE, PICK_ADD, PICK_DEL),
-                schema("place", PARAMS, PLACE_PRE, PLACE_ADD, PLACE_DEL)], name="oc-like")
+                schema("place", PARAMS, PLACE_PRE, PLACE_ADD, PLACE_DEL)], name="oc-like",
+               constants="air hand")
     p = problem(objects(n), init_atoms(n), goal_atoms(n), domain_name="oc-like", name=f"oc-like-{n}")
     return d, p
 
@@ -84,7 +83,7 @@ def oc_like_pddl(n: int = 4) -> tuple[str, str]:
         eff = _pddl_list(add) + " " + " ".join(f"(not ({d}))" for d in delete)
         return (f"(:action {name} :parameters ({PARAMS})\n"
                 f"  :precondition (and {_pddl_list(pre)})\n  :effect (and {eff}))")
-    dom = ("(define (domain oc-like) (:requirements :strips)\n"
+    dom = ("(define (domain oc-like) (:requirements :strips)\n(:constants air hand)\n"
            "(:predicates (oc ?s ?o ?x) (in ?h ?o) (force ?o ?s) (isopposite ?s ?t))\n"
            + action("pick", PICK_PRE, PICK_ADD, PICK_DEL) + "\n"
            + action("place", PLACE_PRE, PLACE_ADD, PLACE_DEL) + ")\n")
