@@ -5,6 +5,8 @@ ideal poses the symbolic steps imply), settled briefly, checked, then simulated
 under gravity (validation.md §3).  Rebuilding per step keeps the replay
 deterministic: the same plan gives the same verdict and the same figures.
 
+Before every step (reported only when it fails):
+  force     start-at-rest     the scene left by the previous steps (or the scene file) is at rest
 Pick(object, grasped face):
   geometry  grasp-face-free   a thin probe just outside the grasped face touches nothing
   geometry  named-contact     the object touches its location with the named faces
@@ -360,6 +362,7 @@ class Replay:
         sim.build(w)
         sim.step(cfg.settle_s)
         baseline = sim.poses()
+        self._start_at_rest(baseline, checks)
         pose = baseline[obj]
         others = [n for n in sim.ids if n != obj]
 
@@ -399,6 +402,16 @@ class Replay:
         w.poses.pop(obj)
         w.held = (obj, face)
         return d, r
+
+    def _start_at_rest(self, baseline: dict[str, Pose], checks: list[CheckOutcome]) -> None:
+        """The scene before the step (from the scene file or the previous steps) is at rest."""
+        cfg = self.config
+        d, r, dn, rn = _drift(self.world.poses, baseline, self.world.bodies)
+        ok = d <= cfg.max_displacement_m and r <= cfg.max_rotation_rad
+        if not ok:   # reported only when it fails: it is not a check of the step itself
+            checks.append(CheckOutcome("start-at-rest", "force", False,
+                                       f"before the step the scene is not at rest: {dn or rn} moved "
+                                       f"{d * 1000:.2f} mm / {r:.3f} rad in {cfg.settle_s:g} s", value=d))
 
     def _named_contact(self, m: StepMeaning, baseline: dict[str, Pose], checks: list[CheckOutcome]) -> None:
         """Pick: the object touches its location, with the faces the step names."""
@@ -478,6 +491,7 @@ class Replay:
         sim.build(w)
         sim.step(cfg.settle_s)
         baseline = sim.poses()
+        self._start_at_rest(baseline, checks)
         # the location's face under the footprint of the incoming object, in loc's frame
         foot = np.abs(loc_pose.rotation.T) @ world_half_extents(body, R)
         center, rot, half = _probe(loc_body, baseline[loc], loc_axis, cfg, footprint=foot)
