@@ -40,14 +40,23 @@ class NaiveSuccessors:
 
 class SuccessorGenerator:
     """Compiled decision tree; ``gen(state)`` returns the applicable operator ids
-    in ascending id order within each tree leaf (the order is deterministic)."""
+    (a new list per call; the order is deterministic)."""
 
     def __init__(self, task: GroundTask) -> None:
         self.n_ops = len(task.operators)
-        self.source = _generate_source(task)
-        namespace: dict = {}
-        exec(compile(self.source, "<ocplan successor tree>", "exec"), namespace)
-        self._fn: Callable[[int], list[int]] = namespace["applicable"]
+        pre_mask, neg_mask = task.pre_mask, task.neg_mask
+        lits = [[2 * f for f in op.pre] + [2 * f + 1 for f in op.pre_neg]
+                for op in task.operators]
+
+        def leaf(ops: list[int]) -> list[str]:
+            return [f"r.append({ops[0]})"] if len(ops) == 1 else [f"r += {tuple(ops)!r}"]
+
+        def deep(o: int) -> list[str]:
+            return [f"if (state & {pre_mask[o]}) == {pre_mask[o]} and not state & {neg_mask[o]}:",
+                    f"    r.append({o})"]
+
+        self.source, self._fn = compile_tree(
+            "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r")
 
     @property
     def function(self) -> Callable[[int], list[int]]:
@@ -58,56 +67,56 @@ class SuccessorGenerator:
         return self._fn(state)
 
 
-def _literals(task: GroundTask) -> list[list[int]]:
-    return [
-        [2 * f for f in op.pre] + [2 * f + 1 for f in op.pre_neg]
-        for op in task.operators
-    ]
+def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[str],
+                 leaf: Callable[[list[int]], list[str]], deep: Callable[[int], list[str]],
+                 result: str) -> tuple[str, Callable]:
+    """Compile a decision tree over the items' literals to ``name(state)``.
 
-
-def _generate_source(task: GroundTask) -> str:
-    lits = _literals(task)
+    ``literals[i]`` are item i's conditions (2*f: f holds, 2*f + 1: f does not);
+    ``leaf(items)`` gives the code run when all of ``items``' literals hold,
+    ``deep(item)`` the code (with its own test) for an item whose literals go
+    past ``MAX_DEPTH``; ``init`` lines start the function, ``result`` is returned.
+    Returns the source and the function.
+    """
     freq: dict[int, int] = {}
-    for ls in lits:
+    for ls in literals:
         for lit in ls:
             freq[lit] = freq.get(lit, 0) + 1
-    # Most frequent literal first: operators share long prefixes near the root.
+    # Most frequent literal first: items share long prefixes near the root.
     # Ties by literal id keep the tree independent of dict order.
     order = sorted(freq, key=lambda lit: (-freq[lit], lit))
     rank = {lit: i for i, lit in enumerate(order)}
-    seqs = [sorted(set(ls), key=rank.__getitem__) for ls in lits]
+    seqs = [sorted(set(ls), key=rank.__getitem__) for ls in literals]
 
-    nbytes = max(1, (task.n_facts + 7) // 8)
-    out: list[str] = [
-        "def applicable(state):",
-        f"    b = state.to_bytes({nbytes}, 'little')",
-        "    r = []",
-    ]
-    pre_mask, neg_mask = task.pre_mask, task.neg_mask
+    nbytes = max(1, (n_facts + 7) // 8)
+    out: list[str] = [f"def {name}(state):", f"    b = state.to_bytes({nbytes}, 'little')"]
+    out += ["    " + line for line in init]
 
-    def emit(ops: list[int], depth: int, indent: str) -> None:
-        done = [o for o in ops if len(seqs[o]) == depth]
-        if len(done) == 1:
-            out.append(f"{indent}r.append({done[0]})")
-        elif done:
-            out.append(f"{indent}r += {tuple(done)!r}")
-        rest = [o for o in ops if len(seqs[o]) > depth]
+    def emit(items: list[int], depth: int, indent: str) -> None:
+        done = [i for i in items if len(seqs[i]) == depth]
+        if done:
+            out.extend(indent + line for line in leaf(done))
+        rest = [i for i in items if len(seqs[i]) > depth]
         if depth == MAX_DEPTH:
-            # Past the depth cap: test the whole masks (correct, if slower).
-            for o in rest:
-                out.append(f"{indent}if (state & {pre_mask[o]}) == {pre_mask[o]}"
-                           f" and not state & {neg_mask[o]}:")
-                out.append(f"{indent}    r.append({o})")
+            # Past the depth cap: the items test their own whole masks.
+            for i in rest:
+                out.extend(indent + line for line in deep(i))
             return
         groups: dict[int, list[int]] = {}
-        for o in rest:
-            groups.setdefault(seqs[o][depth], []).append(o)
+        for i in rest:
+            groups.setdefault(seqs[i][depth], []).append(i)
         for lit in sorted(groups, key=rank.__getitem__):
             fact, negative = lit >> 1, lit & 1
             test = f"b[{fact >> 3}] & {1 << (fact & 7)}"
             out.append(f"{indent}if {'not ' if negative else ''}{test}:")
+            mark = len(out)
             emit(groups[lit], depth + 1, indent + "    ")
+            if len(out) == mark:  # nothing to do below: drop the test
+                out.pop()
 
-    emit(list(range(len(task.operators))), 0, "    ")
-    out.append("    return r")
-    return "\n".join(out) + "\n"
+    emit(list(range(len(literals))), 0, "    ")
+    out.append(f"    return {result}")
+    source = "\n".join(out) + "\n"
+    namespace: dict = {}
+    exec(compile(source, f"<ocplan {name} tree>", "exec"), namespace)
+    return source, namespace[name]

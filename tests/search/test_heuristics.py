@@ -106,7 +106,7 @@ def test_admissible_heuristics_never_exceed_the_optimal_cost(seed, costs):
 def test_layered_and_dijkstra_hff_agree_on_dead_ends_and_goal_zero():
     for seed in range(20):
         task = random_task(seed, n_facts=7, n_ops=14)
-        layered, general = HFFHeuristic(task), HFFHeuristic(task, unit_layered=False)
+        layered, general = HFFHeuristic(task, "counters"), HFFHeuristic(task, "hadd")
         for s in reachable_states(task):
             a, b = layered(s), general(s)
             assert (a == math.inf) == (b == math.inf)

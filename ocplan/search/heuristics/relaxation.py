@@ -209,7 +209,7 @@ class HMaxHeuristic(Heuristic):
     def __init__(self, task: GroundTask) -> None:
         super().__init__(task)
         rt = RelaxedTask(task)
-        self.function = _hmax_unit_function(rt) if rt.unit_cost else _hmax_function(rt)
+        self.function = _hmax_mask_function(task, rt) if rt.unit_cost else _hmax_function(rt)
 
 
 class HAddHeuristic(Heuristic):
@@ -344,26 +344,161 @@ def _extract(goals, sup, pre, costs):
     return h, plan
 
 
+def relaxed_step_function(task: GroundTask, rt: RelaxedTask):
+    """``step(R)``: the union of the add effects of all operators whose positive
+    preconditions hold in the fact set ``R`` (a bitmask), as one compiled
+    decision tree whose leaves OR precomputed constants."""
+    from ocplan.search.successors import compile_tree
+
+    add_mask = task.add_mask
+    pre_mask = rt.pre_mask
+    lits = [[2 * f for f in pre] for pre in rt.pre]
+
+    def leaf(ops: list[int]) -> list[str]:
+        union = 0
+        for o in ops:
+            union |= add_mask[o]
+        return [f"a |= {union}"] if union else []
+
+    def deep(o: int) -> list[str]:
+        return [f"if (state & {pre_mask[o]}) == {pre_mask[o]}:", f"    a |= {add_mask[o]}"]
+
+    return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
+
+
+def _hmax_mask_function(task: GroundTask, rt: RelaxedTask):
+    """hmax for unit costs: the number of relaxed layers until the goals hold,
+    each layer one call of the compiled relaxed step on bitmasks."""
+
+    def hmax_masks(state, step=relaxed_step_function(task, rt), gm=task.goal_mask):
+        r = state
+        d = 0
+        while (r & gm) != gm:
+            n = r | step(r)
+            if n == r:
+                return INF
+            r = n
+            d += 1
+        return d
+
+    return hmax_masks
+
+
+def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
+    """hFF for unit costs on bitmasks, as in FF: relaxed layers R0 = s, R1, ...
+    until the goals hold, then the relaxed plan backwards, layer by layer: each
+    open subgoal first reached at layer k gets an achiever applicable in R(k-1),
+    whose preconditions become subgoals at their own first layers.
+    Returns ``state -> (h, plan, preferred)``; preferred = the plan's operators
+    chosen at layer 1 (their positive preconditions hold in the state)."""
+    add_of: list[list[int]] = [[] for _ in range(task.n_facts)]
+    for o, adds in enumerate(rt.adds):
+        for a in adds:
+            add_of[a].append(o)
+    # Achievers with fewer preconditions first (a cheap stand-in for FF's difficulty).
+    achievers = [tuple(sorted(x, key=lambda o: (rt.pre_count[o], o))) for x in add_of]
+
+    def hff_masks(state, step=relaxed_step_function(task, rt), gm=task.goal_mask,
+                  achievers=achievers, pre_mask=rt.pre_mask, add_mask=task.add_mask,
+                  INF=INF):
+        if (state & gm) == gm:
+            return 0, [], []
+        layers = [state]
+        r = state
+        while True:
+            n = r | step(r)
+            if n == r:
+                return INF, [], []
+            layers.append(n)
+            r = n
+            if (r & gm) == gm:
+                break
+        top = len(layers) - 1
+        new = [0] * (top + 1)
+        subgoals = [0] * (top + 1)
+        for k in range(1, top + 1):
+            nk = layers[k] & ~layers[k - 1]
+            new[k] = nk
+            subgoals[k] = gm & nk
+        plan: list[int] = []
+        preferred: list[int] = []
+        for k in range(top, 0, -1):
+            goals = subgoals[k]
+            if not goals:
+                continue
+            below = layers[k - 1]
+            achieved = pending = 0
+            start = len(plan)
+            while goals:
+                low = goals & -goals
+                goals ^= low
+                if achieved & low:
+                    continue
+                for o in achievers[low.bit_length() - 1]:
+                    pm = pre_mask[o]
+                    if (below & pm) == pm:
+                        break
+                plan.append(o)
+                achieved |= add_mask[o]
+                pending |= pre_mask[o]
+            if k == 1:  # these operators are applicable (positive preconditions)
+                preferred = plan[start:]
+            for j in range(1, k):
+                x = pending & new[j]
+                if x:
+                    subgoals[j] |= x
+        return len(plan), plan, preferred
+
+    return hff_masks
+
+
 class HFFHeuristic(Heuristic):
     """hFF; its preferred operators are the relaxed plan's operators whose
-    (positive) preconditions hold in the state."""
+    (positive) preconditions hold in the state.
+
+    ``variant``: "masks" (FF's layered graph on bitmasks, unit costs only),
+    "counters" (the same layers with precondition counters, unit costs only) or
+    "hadd" (hadd best supporters, any costs).  Default: "masks" for unit-cost
+    tasks, else "hadd".
+    """
 
     name = "hff"
     preferred_operators = True
+    VARIANTS = ("masks", "counters", "hadd")
 
-    def __init__(self, task: GroundTask, unit_layered: bool | None = None) -> None:
+    def __init__(self, task: GroundTask, variant: str | None = None) -> None:
         super().__init__(task)
         rt = RelaxedTask(task)
-        layered = rt.unit_cost if unit_layered is None else unit_layered and rt.unit_cost
-        plan_fn = _hff_unit_functions(rt) if layered else _hff_functions(rt)
+        if variant is None:
+            variant = "masks" if rt.unit_cost else "hadd"
+        if variant not in self.VARIANTS:
+            raise ValueError(f"unknown hFF variant {variant!r}")
+        if variant != "hadd" and not rt.unit_cost:
+            variant = "hadd"  # the layered variants count operators, not costs
+        self.variant = variant
+        if variant == "masks":
+            full = _hff_mask_functions(task, rt)
+
+            def plan_fn(state, full=full):
+                h, plan, _ = full(state)
+                return h, plan
+
+            def hff(state, full=full):
+                return full(state)[0]
+
+            def hff_preferred(state, full=full):
+                h, _, preferred = full(state)
+                return h, preferred
+        else:
+            plan_fn = _hff_unit_functions(rt) if variant == "counters" else _hff_functions(rt)
+
+            def hff(state, plan_fn=plan_fn):
+                return plan_fn(state)[0]
+
+            def hff_preferred(state, plan_fn=plan_fn, pre_mask=rt.pre_mask):
+                h, plan = plan_fn(state)
+                return h, [o for o in plan if (state & pre_mask[o]) == pre_mask[o]]
+
         self.plan_function = plan_fn
-
-        def hff(state, plan_fn=plan_fn):
-            return plan_fn(state)[0]
-
-        def hff_preferred(state, plan_fn=plan_fn, pre_mask=rt.pre_mask):
-            h, plan = plan_fn(state)
-            return h, [o for o in plan if (state & pre_mask[o]) == pre_mask[o]]
-
         self.function = hff
         self.preferred_function = hff_preferred
