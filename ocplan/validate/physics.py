@@ -345,9 +345,20 @@ class Replay:
 
     # ------------------------------------------------------------------ steps
 
+    def _known_faces(self, m: StepMeaning, checks: list[CheckOutcome]) -> None:
+        """A face argument that names no face (a mistyped step) fails the step."""
+        for role in ("grasp_face", "object_face", "location_face"):
+            face = getattr(m, role)
+            if face is not None and face not in self.mapping.faces:
+                checks.append(CheckOutcome("face-name", "geometry", False,
+                                           f"{face!r} ({role.replace('_', ' ')}) is not a face of a body "
+                                           f"(faces: {', '.join(self.mapping.faces)})"))
+                raise _StepFailed
+
     def pick(self, m: StepMeaning, checks: list[CheckOutcome]) -> tuple[float, float]:
         w, cfg, sim = self.world, self.config, self.sim
         obj = m.object
+        self._known_faces(m, checks)
         if w.held is not None:
             checks.append(CheckOutcome("hand-empty", "geometry", False, f"the hand already holds {w.held[0]}"))
             raise _StepFailed
@@ -436,6 +447,7 @@ class Replay:
     def place(self, m: StepMeaning, checks: list[CheckOutcome]) -> tuple[float, float]:
         w, cfg, sim, mp = self.world, self.config, self.sim, self.mapping
         obj, loc = m.object, m.location
+        self._known_faces(m, checks)
         if w.held is None or w.held[0] != obj:
             held = f"holds {w.held[0]}" if w.held else "is empty"
             checks.append(CheckOutcome("object-in-hand", "geometry", False,

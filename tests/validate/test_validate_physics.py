@@ -279,3 +279,30 @@ def test_render_writes_a_png_per_step_and_a_filmstrip(tmp_path):
     import matplotlib.image as mpimg
     img = mpimg.imread(tmp_path / "r" / "step-01.png")
     assert img.shape[0] > 100 and img.std() > 0.05     # not a blank picture
+
+
+# ------------------------------------------------------------------ generated instances
+
+
+@pytest.mark.parametrize("encoding, orientations, seed", [("both", "observer", 3), ("oc", "all", 2)])
+def test_plans_found_for_generated_instances_pass_both_checks(tmp_path, encoding, orientations, seed):
+    from ocplan import api
+    from ocplan.generate import generate_stacking
+    from ocplan.validate import validate_solution
+
+    inst = generate_stacking(3, seed, encoding, tmp_path, orientations)
+    for enc, problem in sorted(inst.problem_files.items()):
+        result = api.solve(problem)
+        assert result.plan is not None
+        report = validate_solution(result, physics=True)
+        assert report.valid, report.text()
+        assert report.physics.scene_source.startswith("scene file")   # the generator's scene
+        assert len(report.physics.steps) == len(result.plan.steps)
+
+
+def test_wrongly_typed_face_fails_the_step_not_the_run():
+    s = paper_steps("hybrid")
+    s[0] = retext(s[0], 0, "left")          # an observer side where an object face belongs
+    r = replay("hybrid", s)
+    assert r.symbolic.reason.value == "wrong-type" and r.exit_code == 1
+    assert r.physics.failed_step == 1 and r.physics.check == "face-name"
