@@ -1,0 +1,1 @@
+"""The paper's experiments that run the planner (``ocplan experiment ...``)."""

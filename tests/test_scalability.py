@@ -1,0 +1,107 @@
+"""The scalability experiment on tiny instances: files, columns, validity, jobs."""
+from __future__ import annotations
+
+import csv
+import io
+import subprocess
+import sys
+
+import pytest
+
+from ocplan.errors import InputError
+from ocplan.experiments import scalability
+
+STABLE = ("instance", "encoding", "config", "plan_length", "optimal", "expanded", "valid", "status", "seed")
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("scal")
+    stream = io.StringIO()
+    result = scalability.run_scalability(3, 2, seed=7, out_dir=out, jobs=1, progress_stream=stream)
+    return out, result, stream.getvalue()
+
+
+def test_writes_results_plot_summary_problems_and_plans(small_run):
+    out, result, progress = small_run
+    rows = _rows(out / "results.csv")
+    assert list(rows[0])[:10] == ["instance", "encoding", "config", "plan_length", "optimal", "instantiate_s",
+                                  "search_s", "total_s", "expanded", "valid"]
+    assert [(r["instance"], r["encoding"]) for r in rows] == [(str(i), e) for i in range(3) for e in ("oc", "hybrid")]
+    assert all(r["valid"] == "True" and int(r["plan_length"]) >= 0 for r in rows)
+    assert all(float(r["total_s"]) >= float(r["search_s"]) > 0 for r in rows)
+    assert (out / "time-vs-length.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "| oc | 3/3 | 3 |" in (out / "summary.md").read_text()
+    for r in rows:
+        assert (out / "problems" / r["encoding"] / f"stacking-b2-s{r['seed']}.pddl").is_file()
+        assert (out / "plans" / r["encoding"] / f"stacking-b2-s{r['seed']}.plan").is_file()
+    assert "6/6 solves" in progress
+
+
+def test_written_plans_validate_with_ocplan_validate(small_run):
+    out, _, _ = small_run
+    plan = out / "plans" / "hybrid" / "stacking-b2-s8.plan"
+    run = subprocess.run([sys.executable, "-m", "ocplan", "validate", str(plan)], capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_jobs_do_not_change_the_results(small_run, tmp_path):
+    out, _, _ = small_run
+    scalability.run_scalability(3, 2, seed=7, out_dir=tmp_path, jobs=2, plot=False, progress_stream=io.StringIO())
+    strip = lambda rows: [{k: r[k] for k in STABLE} for r in rows]  # noqa: E731
+    assert strip(_rows(tmp_path / "results.csv")) == strip(_rows(out / "results.csv"))
+
+
+def test_an_earlier_run_is_not_overwritten(small_run):
+    out, _, _ = small_run
+    before = (out / "results.csv").read_text()
+    with pytest.raises(InputError, match="not overwritten"):
+        scalability.run_scalability(3, 2, seed=7, out_dir=out, jobs=1, progress_stream=io.StringIO())
+    assert (out / "results.csv").read_text() == before
+
+
+@pytest.mark.parametrize("kwargs,fragment", [
+    ({"instances": 0}, "--instances must be a positive"),
+    ({"blocks": 0}, "--blocks must be a positive"),
+    ({"blocks": 30}, "at most 26 blocks"),
+    ({"jobs": 0}, "--jobs must be a positive"),
+    ({"time_limit": -1}, "--time-limit must be a positive"),
+    ({"config": "nonsense"}, "unknown configuration"),
+    ({"config": "astar:nope"}, "unknown heuristic"),
+])
+def test_bad_arguments(tmp_path, kwargs, fragment):
+    args = dict(instances=1, blocks=2, seed=0, out_dir=tmp_path / "o", jobs=1)
+    args.update(kwargs)
+    with pytest.raises(InputError, match=fragment):
+        scalability.run_scalability(**args)
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_bad_argument_is_one_line_exit_2(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "ocplan", "experiment", "scalability", "--instances", "0",
+                          "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert "--instances must be a positive" in run.stderr
+
+
+def test_summary_pairs_the_encodings():
+    rows = [
+        {"instance": 0, "encoding": "oc", "plan_length": 4, "total_s": 1.0, "valid": True, "expanded": 5,
+         "instantiate_s": 0.1, "search_s": 0.9, "operators": 10},
+        {"instance": 0, "encoding": "hybrid", "plan_length": 6, "total_s": 2.0, "valid": True, "expanded": 9,
+         "instantiate_s": 0.1, "search_s": 1.9, "operators": 7},
+        {"instance": 1, "encoding": "oc", "plan_length": "", "total_s": 9.0, "valid": False, "expanded": 50,
+         "instantiate_s": 0.1, "search_s": 8.9, "operators": 10},
+        {"instance": 1, "encoding": "hybrid", "plan_length": 8, "total_s": 3.0, "valid": True, "expanded": 9,
+         "instantiate_s": 0.1, "search_s": 2.9, "operators": 7},
+    ]
+    s = scalability.summarize(rows)
+    assert s["encodings"]["oc"]["solved"] == 1 and s["encodings"]["hybrid"]["solved"] == 2
+    assert s["paired"] == {"instances": 1, "oc_faster": 1, "median_time_ratio_oc_over_hybrid": 0.5,
+                           "oc_shorter_plan": 1, "hybrid_shorter_plan": 0}
