@@ -1,4 +1,5 @@
-"""``ocplan validate PLAN [--domain D] [--problem P] [--physics] [--json] [--render DIR]``.
+"""``ocplan validate PLAN [--domain D] [--problem P] [--physics] [--json] [--render DIR]``
+(plus ``--scene FILE``, ``--mapping FILE``, ``--physics-param NAME=VALUE``).
 
 Exit codes: 0 every requested check passed; 1 the plan is invalid; 2 input
 error (missing or unreadable file, parse error, a plan step naming an unknown
@@ -54,9 +55,33 @@ def resolve_inputs(plan_file: str, domain: str | None, problem: str | None):
     return plan, domain_file, problem_file
 
 
+def physics_config(params: tuple[str, ...] = ()):
+    """A PhysicsConfig with ``NAME=VALUE`` overrides (e.g. ``max_displacement_m=0.01``)."""
+    import dataclasses
+
+    from ocplan.validate.physics import PhysicsConfig
+
+    fields = {f.name: f for f in dataclasses.fields(PhysicsConfig)}
+    values = {}
+    for item in params:
+        name, sep, raw = item.partition("=")
+        name = name.strip().replace("-", "_")
+        if not sep or name not in fields:
+            raise InputError(f"--physics-param {item!r}: expected NAME=VALUE with NAME one of "
+                             f"{', '.join(fields)}")
+        kind = int if name in ("solver_iterations", "substeps") else float
+        try:
+            values[name] = kind(raw)
+        except ValueError:
+            raise InputError(f"--physics-param {item!r}: {raw!r} is not a number") from None
+        if values[name] < 0:
+            raise InputError(f"--physics-param {item!r}: must not be negative")
+    return PhysicsConfig(**values)
+
+
 def run_validate(plan_file: str, domain: str | None = None, problem: str | None = None, *,
                  physics: bool = False, render: str | None = None, scene: str | None = None,
-                 mapping: str | None = None):
+                 mapping: str | None = None, physics_params: tuple[str, ...] = ()):
     """Everything ``ocplan validate`` does but printing: returns the ValidationReport."""
     from ocplan.validate.validator import validate_plan
 
@@ -66,8 +91,11 @@ def run_validate(plan_file: str, domain: str | None = None, problem: str | None 
 
         prepare_dir(render)
         physics = True
+    if physics_params:
+        physics = True
+    config = physics_config(physics_params) if physics else None
     return validate_plan(domain_file, problem_file, plan, physics=physics, scene=scene, mapping=mapping,
-                         render_dir=render)
+                         config=config, render_dir=render)
 
 
 @click.command("validate")
@@ -85,11 +113,15 @@ def run_validate(plan_file: str, domain: str | None = None, problem: str | None 
                    "beside the problem, else a layout from the initial state).")
 @click.option("--mapping", type=click.Path(dir_okay=False),
               help="With --physics: the physics.json of the domain (default: beside the domain).")
+@click.option("--physics-param", "physics_params", multiple=True, metavar="NAME=VALUE",
+              help="Change a threshold or engine setting of the replay (implies --physics), e.g. "
+                   "max_displacement_m=0.01, max_rotation_rad, max_speed_mps, penetration_m, "
+                   "hold_s, settle_s, friction; see ocplan.validate.physics.PhysicsConfig.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the report.")
 @click.option("--render", type=click.Path(file_okay=False),
               help="Write a PNG per step and filmstrip.png of the replay to this folder "
                    "(implies --physics).")
-def validate_command(plan, domain, problem, physics, scene, mapping, as_json, render):
+def validate_command(plan, domain, problem, physics, scene, mapping, physics_params, as_json, render):
     """Validate PLAN symbolically (VAL semantics) and, with --physics, in PyBullet.
 
     Exit status: 0 valid, 1 invalid, 2 input error (missing file, parse error,
@@ -97,7 +129,7 @@ def validate_command(plan, domain, problem, physics, scene, mapping, as_json, re
     """
     try:
         report = run_validate(plan, domain, problem, physics=physics, render=render, scene=scene,
-                              mapping=mapping)
+                              mapping=mapping, physics_params=physics_params)
     except OcplanError as e:
         if as_json:
             click.echo(json.dumps({"valid": False, "error": str(e), "symbolic": None, "physics": None}))

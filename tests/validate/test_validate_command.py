@@ -137,3 +137,13 @@ def test_real_process_has_no_traceback(tmp_path):
     assert proc.returncode == exitcodes.INPUT_ERROR and "Traceback" not in proc.stderr
     assert json.loads(proc.stdout)["error"].endswith("plan file not found")
     assert proc.stderr.count("\n") == 1
+
+
+@pytest.mark.physics
+def test_thresholds_are_configurable():
+    # 0.05 mm is below the settling of a resting three-block stack: the same plan fails
+    r = run(OC / "paper-16.plan", "--physics-param", "max_displacement_m=0.00005", "--json")
+    assert r.exit_code == exitcodes.PLAN_INVALID
+    assert json.loads(r.output)["physics"]["reason"] == "force"
+    r = run(OC / "paper-16.plan", "--physics-param", "max_speed=1")
+    assert r.exit_code == exitcodes.INPUT_ERROR and "expected NAME=VALUE" in r.output
