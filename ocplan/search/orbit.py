@@ -2,73 +2,72 @@
 
 The task comes from ``ocplan.search.symmetry.symmetric_instantiate``: its
 ``symmetry`` attribute gives, for every group element ``k``, a permutation of
-the fact ids and of the operator ids.  Every state is stored as its canonical
-representative, the smallest (as an int) of its images.  Symmetric states have
-the same goal distance, so A* over representatives with an admissible
-heuristic still proves optimality.
+the fact ids and of the operator ids.  Symmetric states have the same goal
+distance, so A* that keeps one state per orbit, with an admissible heuristic,
+still proves optimality.
 
-Images are cheap to get incrementally: for a state ``s`` and its images
-``sigma_k(s)``, the images of the child ``t = apply(s, o)`` are
-``apply(sigma_k(s), sigma_k(o))``, two int operations each.  ``s``'s own
-images are computed once per expansion from per-byte lookup tables.
+Each stored state carries all its images side by side in one wide int
+(image ``k`` in bytes ``k*nb .. (k+1)*nb``).  The images of a child follow
+from the parent's with two int operations, because
+``sigma_k(apply(s, o)) = apply(sigma_k(s), sigma_k(o))``: the wide masks of
+every operator (``sigma_k(o)``'s masks side by side) are built once.  An orbit
+is registered under the bytes of the first member generated; a child is a
+duplicate when any of its images is a registered key, which is found by one
+C-level scan of its image slices, no canonical form needed.
 
-The plan is rebuilt from the real initial state: with ``pi`` the element that
-maps the real state to the representative, the real operator of a step is
-``pi^-1(o)``.  The rebuilt plan is replayed on the task before it is returned.
+The plan is rebuilt from the real initial state, step by step: from the real
+state, the first applicable operator of the right cost whose result lies in the
+next stored state's orbit.  The rebuilt plan is replayed on the task before it
+is returned.
 """
 from __future__ import annotations
 
 from heapq import heappop, heappush
+from itertools import repeat
 
 from ocplan.search.astar import F_SHIFT, SID_BITS, SID_MASK, astar_search
 from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import StateRegistry, check_plan
+from ocplan.search.space import check_plan
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.search.symmetry import TaskSymmetry
 from ocplan.task.strips import GroundTask
 
-# Per-byte image tables cost elements * bytes * 256 ints; above this many the
-# images are built fact by fact instead.
-MAX_TABLE_ENTRIES = 1 << 22
+# A stored state holds group-size * fact-bytes bytes of images; larger groups
+# are cut down to a subgroup that fits.
+MAX_IMAGE_BYTES = 4096
 
 
-def _image_function(task: GroundTask, sym: TaskSymmetry):
-    """A function ``state -> [sigma_k(state) for every k]``."""
-    nbytes = max(1, (task.n_facts + 7) // 8)
-    perms = sym.fact_perm
-    if len(perms) * nbytes * 256 <= MAX_TABLE_ENTRIES:
-        tables = []
-        for perm in perms:
-            per_byte = []
-            for pos in range(nbytes):
-                bit_images = [1 << perm[f] if f < len(perm) else 0
-                              for f in range(8 * pos, 8 * pos + 8)]
-                row = [0] * 256
-                for byte in range(1, 256):
-                    low = byte & -byte
-                    row[byte] = row[byte ^ low] | bit_images[low.bit_length() - 1]
-                per_byte.append(tuple(row))
-            tables.append(tuple(per_byte))
-        getitem = tuple.__getitem__
+class _WideLayout:
+    """Where image k of a state lives in the wide int, and the wide operator masks."""
 
-        def images(state: int) -> list[int]:
-            b = state.to_bytes(nbytes, "little")
-            return [sum(map(getitem, t, b)) for t in tables]
+    def __init__(self, task: GroundTask, sym: TaskSymmetry) -> None:
+        self.n_facts = n = task.n_facts
+        self.nbytes = nb = max(1, (n + 7) // 8)
+        self.size = k = sym.size
+        self.total_bytes = k * nb
+        self.low = (1 << n) - 1
+        shifts = [8 * nb * i for i in range(k)]
+        self.slices = tuple(slice(i * nb, (i + 1) * nb) for i in range(k))
+        low = self.low
+        dels = [list(map(task.del_mask.__getitem__, perm)) for perm in sym.op_perm]
+        adds = [list(map(task.add_mask.__getitem__, perm)) for perm in sym.op_perm]
+        self.keep = [sum([(~d & low) << sh for d, sh in zip(row, shifts)]) for row in zip(*dels)]
+        self.add = [sum([a << sh for a, sh in zip(row, shifts)]) for row in zip(*adds)]
+        self._shifts = shifts
+        self._sym = sym
 
-        return images
+    def widen(self, state: int) -> int:
+        sym = self._sym
+        return sum(sym.apply_to_state(i, state) << sh for i, sh in enumerate(self._shifts))
 
-    from ocplan.search.heuristics.base import make_decoder
+    def images(self, wide: int) -> set[bytes]:
+        b = wide.to_bytes(self.total_bytes, "little")
+        return {b[sl] for sl in self.slices}
 
-    decode = make_decoder(task.n_facts)
-    bit_of = [tuple(1 << f for f in perm) for perm in perms]
-
-    def images_large(state: int) -> list[int]:
-        fs = decode(state)
-        return [sum(map(b.__getitem__, fs)) for b in bit_of]
-
-    return images_large
+    def key(self, state: int) -> bytes:
+        return state.to_bytes(self.nbytes, "little")
 
 
 def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
@@ -80,27 +79,26 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         result = astar_search(task, heuristic, budget, 1.0, successors)
         result.stats.extra.update(info)
         return result
+    if sym.size * max(1, (task.n_facts + 7) // 8) > MAX_IMAGE_BYTES:
+        sym = sym.subgroup(max(1, MAX_IMAGE_BYTES // max(1, (task.n_facts + 7) // 8)))
+        info["symmetry_note"] = info.get("symmetry_note", "") + f"; subgroup {sym.size} used"
     succ = (successors or SuccessorGenerator(task)).function
     h = heuristic.function
     safe = heuristic.safe_dead_ends
-    keep = [~d for d in task.del_mask]
-    adds = task.add_mask
     cost = task.cost
-    # KEEP[o][k], ADD[o][k]: the masks of sigma_k(o), operator-major for the loop.
-    keep_rows = [list(map(keep.__getitem__, perm)) for perm in sym.op_perm]
-    add_rows = [list(map(adds.__getitem__, perm)) for perm in sym.op_perm]
-    KEEP = list(zip(*keep_rows))
-    ADD = list(zip(*add_rows))
-    del keep_rows, add_rows
-    images = _image_function(task, sym)
+    layout = _WideLayout(task, sym)
+    KEEP, ADD, SLICES, LOW = layout.keep, layout.add, layout.slices, layout.low
+    WIDE_BYTES = layout.total_bytes
     gm, gn = task.goal_mask, task.goal_neg_mask
     optimal = Status.SOLVED_OPTIMALLY if heuristic.admissible else Status.SOLVED
 
-    root = min(images(task.init))
-    reg = StateRegistry(root)
-    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
+    wide = [layout.widen(task.init)]     # per state id: all images of its stored member
+    index = {layout.key(task.init): 0}  # first member's bytes -> state id
+    g, parent, via = [0], [-1], [-1]
     index_get = index.get
-    h0 = h(root)
+    missing = repeat(-1)
+    found = (-1).__lt__
+    h0 = h(task.init)
     hv = [h0]
     closed = bytearray(1)
     evaluated = 1
@@ -108,8 +106,8 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     info["symmetry_group"] = sym.size
 
     def done(status: Status, sid: int | None) -> SearchResult:
-        ops = None if sid is None else _real_plan(task, sym, reg, sid)
-        return finish(task, budget, status, ops, expanded, generated, evaluated, len(states),
+        ops = None if sid is None else _real_plan(task, succ, layout, wide, parent, via, sid)
+        return finish(task, budget, status, ops, expanded, generated, evaluated, len(wide),
                       reopened, dead_ends=dead, initial_h=h0, **info)
 
     if h0 == INF:
@@ -123,7 +121,8 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         hs = hv[sid]
         if key >> F_SHIFT != gs + hs:
             continue  # stale
-        s = states[sid]
+        w = wide[sid]
+        s = w & LOW
         if (s & gm) == gm and not (s & gn):
             return done(optimal, sid)
         if closed[sid]:
@@ -131,22 +130,23 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         closed[sid] = 1
         expanded += 1
         if not expanded & CHECK_MASK:
-            limit = check(expanded, generated, evaluated, len(states))
+            limit = check(expanded, generated, evaluated, len(wide))
             if limit is not None:
                 return done(limit, None)
         ops = succ(s)
         generated += len(ops)
-        imgs = images(s)
         for o in ops:
-            t = min([(x & k) | a for x, k, a in zip(imgs, KEEP[o], ADD[o])])
+            wt = (w & KEEP[o]) | ADD[o]
+            b = wt.to_bytes(WIDE_BYTES, "little")
+            tid = next(filter(found, map(index_get, map(b.__getitem__, SLICES), missing)), -1)
             ng = gs + cost[o]
-            tid = index_get(t)
-            if tid is None:
+            if tid < 0:
+                t = wt & LOW
                 ht = h(t)
                 evaluated += 1
-                tid = len(states)
-                index[t] = tid
-                states.append(t)
+                tid = len(wide)
+                index[b[SLICES[0]]] = tid
+                wide.append(wt)
                 g.append(ng)
                 parent.append(sid)
                 via.append(o)
@@ -163,31 +163,32 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                 g[tid] = ng
                 parent[tid] = sid
                 via[tid] = o
+                wide[tid] = wt  # keep member(tid) = apply(member(parent), via)
                 heappush(open_list, ((ng + ht) << F_SHIFT) | (ht << SID_BITS) | tid)
     return done(exhausted_status(0 if safe else dead), None)
 
 
-def _real_plan(task: GroundTask, sym: TaskSymmetry, reg: StateRegistry, sid: int) -> list[int]:
-    """The operators of a real plan along the representatives' path to ``sid``."""
-    canon_ops = reg.operator_path(sid)
+def _real_plan(task: GroundTask, succ, layout: _WideLayout, wide: list[int], parent: list[int],
+               via: list[int], sid: int) -> list[int]:
+    """A real plan along the stored path to ``sid``: from the real state, take the
+    first applicable operator of the stored step's cost that lands in the next
+    stored state's orbit (one exists: the stored step's image)."""
     path = [sid]
-    while reg.parent[path[-1]] >= 0:
-        path.append(reg.parent[path[-1]])
+    while parent[path[-1]] >= 0:
+        path.append(parent[path[-1]])
     path.reverse()
     real = task.init
-    rep, pi = sym.canonical(real)
-    if rep != reg.states[path[0]]:
-        raise RuntimeError("orbit search: the initial state does not map to the root")
-    plan = []
-    for o, nxt in zip(canon_ops, path[1:]):
-        real_op = sym.op_perm[sym.inverse[pi]][o]
-        if not task.applicable(real, real_op):
-            raise RuntimeError(f"orbit search: rebuilt step {len(plan) + 1} is not applicable")
-        real = task.apply(real, real_op)
-        plan.append(real_op)
-        rep, pi = sym.canonical(real)
-        if rep != reg.states[nxt]:
-            raise RuntimeError(f"orbit search: rebuilt step {len(plan)} leaves the orbit")
+    plan: list[int] = []
+    for nxt in path[1:]:
+        orbit = layout.images(wide[nxt])
+        want = task.cost[via[nxt]]
+        for o in succ(real):
+            if task.cost[o] == want and layout.key(task.apply(real, o)) in orbit:
+                break
+        else:
+            raise RuntimeError(f"orbit search: no real step {len(plan) + 1} into the stored orbit")
+        plan.append(o)
+        real = task.apply(real, o)
     if not check_plan(task, plan):
         raise RuntimeError("orbit search: the rebuilt plan does not reach the goal")
     return plan
