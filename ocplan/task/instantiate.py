@@ -32,6 +32,7 @@ from typing import Iterable
 
 from ocplan.errors import PDDLSemanticError
 from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
+from ocplan.task.invariants import lifted_candidates, prune_mutex_operators
 from ocplan.task.reachability import LiftedAction, explore
 from ocplan.task.strips import GroundAtom, GroundTask, Operator
 
@@ -46,7 +47,8 @@ class InstantiationStats:
 
     facts: int                 # facts in the task
     operators: int             # operators in the task
-    reachable_operators: int   # before relevance pruning (== operators without it)
+    reachable_operators: int   # relaxed-reachable, before mutex and relevance pruning
+    mutex_operators: int       # removed because their preconditions are mutex
     static_atoms: int          # initial atoms of static predicates, compiled away
     seconds: float             # wall time of instantiate()
 
@@ -55,15 +57,19 @@ class InstantiationStats:
             "facts": self.facts,
             "operators": self.operators,
             "reachable_operators": self.reachable_operators,
+            "mutex_operators": self.mutex_operators,
             "static_atoms": self.static_atoms,
             "instantiate_s": round(self.seconds, 6),
         }
 
 
-def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = False) -> GroundTask:
+def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = False,
+                prune_mutex: bool = True) -> GroundTask:
     """The ground task of ``problem``: reachable operators only, statics compiled
-    away, deterministic ids.  ``prune_irrelevant`` also drops operators and facts
-    that cannot matter for the goal (``ocplan.task.simplify.relevance``)."""
+    away, deterministic ids.  ``prune_mutex`` drops operators whose
+    preconditions can never hold together (``ocplan.task.invariants``);
+    ``prune_irrelevant`` also drops operators and facts that cannot matter for
+    the goal (``ocplan.task.simplify.relevance``)."""
     start = time.perf_counter()
     objects = _objects(domain, problem)
     typing = _TypeTable(domain, objects)
@@ -106,11 +112,14 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         cost = schema.cost if use_costs else 1
         operators.extend(_ground_operators(action, found, static_preds, reachable_id, cost))
 
+    init_ids = {fact_id[a] for a in init_atoms if a in fact_id}
+    reachable = len(operators)
+    if prune_mutex:
+        operators = prune_mutex_operators(facts, operators, init_ids, lifted_candidates(lifted))
+    mutex_pruned = reachable - len(operators)
     init_state = 0
-    for atom in init_atoms:
-        i = fact_id.get(atom)
-        if i is not None:
-            init_state |= 1 << i
+    for i in init_ids:
+        init_state |= 1 << i
 
     task = GroundTask(
         facts=facts,
@@ -121,7 +130,6 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         unit_cost=all(o.cost == 1 for o in operators),
         name=problem.name,
     )
-    reachable = len(task.operators)
     if prune_irrelevant:
         from ocplan.task.simplify import relevance
 
@@ -130,6 +138,7 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         facts=task.n_facts,
         operators=len(task.operators),
         reachable_operators=reachable,
+        mutex_operators=mutex_pruned,
         static_atoms=len(static_init),
         seconds=time.perf_counter() - start,
     )

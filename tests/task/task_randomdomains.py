@@ -67,3 +67,49 @@ def random_task(seed: int) -> tuple[Domain, Problem]:
     problem = Problem(name=f"rand-{seed}", domain="rand", objects=objects, init=tuple(init),
                       goal=And(tuple(goal)), metric="minimize (total-cost)")
     return domain, problem
+
+
+def random_invariant_task(seed: int) -> tuple[Domain, Problem]:
+    """Random tasks around a predicate that is usually single-valued,
+    ``(at ?thing ?place)``: most schemas move a thing (require, delete and add
+    an ``at`` atom with the same thing), some break the invariant, and
+    preconditions often name two ``at`` atoms that may share the thing."""
+    rng = random.Random(seed)
+    objects = tuple(Parameter(f"o{i}") for i in range(rng.randint(2, 4)))
+    names = [o.name for o in objects]
+    schemas = []
+    for si in range(rng.randint(1, 3)):
+        n = rng.randint(2, 4)
+        params = tuple(Parameter(f"x{i}") for i in range(n))
+        v = [Variable(p.name) for p in params]
+        pre = [Atom("at", (v[0], v[1]))]
+        add, delete = [], []
+        kind = rng.random()
+        if kind < 0.7:  # a move: keeps the invariant
+            add.append(Atom("at", (v[0], rng.choice(v))))
+            delete.append(pre[0])
+        elif kind < 0.85:  # adds without deleting: breaks it
+            add.append(Atom("at", (rng.choice(v), rng.choice(v))))
+        else:
+            add.append(Atom("flag", (rng.choice(v),)))
+        for _ in range(rng.randint(0, 2)):
+            pre.append(Atom("at", (rng.choice(v), rng.choice(v))))
+        if rng.random() < 0.4:
+            pre.append(Not(Atom("flag", (rng.choice(v),))))
+        if rng.random() < 0.3:
+            add.append(Atom("flag", (rng.choice(v),)))
+        schemas.append(Schema(f"m{si}", params, And(tuple(pre)), tuple(add), tuple(delete)))
+    init = []
+    for o in names:
+        if rng.random() < 0.8:
+            init.append(Atom("at", (Constant(o), Constant(rng.choice(names)))))
+    if rng.random() < 0.15:  # an initial state that already breaks it
+        init.append(Atom("at", (Constant(names[0]), Constant(names[-1]))))
+        init.append(Atom("at", (Constant(names[0]), Constant(names[-2]))))
+    goal = [Atom("at", (Constant(rng.choice(names)), Constant(rng.choice(names))))]
+    domain = Domain(name="inv", predicates=(PredicateDef("at", (Parameter("a"), Parameter("b"))),
+                                            PredicateDef("flag", (Parameter("a"),))),
+                    schemas=tuple(schemas))
+    problem = Problem(name=f"inv-{seed}", domain="inv", objects=objects, init=tuple(init),
+                      goal=And(tuple(goal)))
+    return domain, problem

@@ -22,7 +22,7 @@ from ocplan.pddl import parse_domain_file, parse_problem_file
 from ocplan.task.instantiate import instantiate
 d = parse_domain_file(sys.argv[1]); p = parse_problem_file(sys.argv[2], d)
 t = instantiate(d, p)
-print(len(t.operators), t.n_facts)
+print(t.stats.reachable_operators, len(t.operators), t.n_facts)
 """
 
 
@@ -43,7 +43,9 @@ def test_oc_like_counts_and_in_process_time():
     start = time.process_time()
     task = instantiate(d, p)
     cpu = time.process_time() - start
-    assert (len(task.operators), task.n_facts) == (27378, 281)
+    # 27,378 relaxed-reachable, 18,240 after mutex pruning (Fast Downward's
+    # translator also keeps 18,240 on this task)
+    assert (task.stats.reachable_operators, len(task.operators), task.n_facts) == (27378, 18240, 281)
     assert cpu < 1.0, f"{cpu:.2f} s CPU"
 
 
@@ -52,7 +54,7 @@ def test_oc_like_whole_process_under_one_second(tmp_path):
     (tmp_path / "domain.pddl").write_text(dom)
     (tmp_path / "p.pddl").write_text(prob)
     counts, cpu, wall = whole_process(tmp_path / "domain.pddl", tmp_path / "p.pddl")
-    assert counts == ["27378", "281"]
+    assert counts == ["27378", "18240", "281"]
     assert cpu < 1.0, f"{cpu:.2f} s CPU ({wall:.2f} s wall)"
 
 
@@ -63,5 +65,5 @@ def test_paper_domains_whole_process_under_one_second(encoding):
     if not problem_file.exists():
         pytest.skip(f"{problem_file} not written yet")
     counts, cpu, wall = whole_process(domain_file, problem_file)
-    assert int(counts[0]) > 1000
+    assert int(counts[1]) > 1000
     assert cpu < 1.0, f"{cpu:.2f} s CPU ({wall:.2f} s wall)"

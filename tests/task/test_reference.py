@@ -16,7 +16,7 @@ def _as_atoms(task, op):
 @pytest.mark.parametrize("seed", range(300))
 def test_same_operators_as_naive_instantiation(seed):
     domain, problem = random_task(seed)
-    task = instantiate(domain, problem)
+    task = instantiate(domain, problem, prune_mutex=False)
     expected = naive_reachable(domain, problem)
     got = {(o.name, o.args): _as_atoms(task, o) for o in task.operators}
     assert len(got) == len(task.operators), "duplicate operators"

@@ -1,0 +1,112 @@
+"""Mutex pruning removes only operators that are never applicable."""
+import pytest
+
+from ocplan.task.instantiate import instantiate
+
+from task_oc_like import oc_like
+from task_randomdomains import random_invariant_task, random_task
+
+
+def reachable_states(task, limit=100_000):
+    seen = {task.init}
+    stack = [task.init]
+    while stack:
+        s = stack.pop()
+        for op in range(len(task.operators)):
+            if task.applicable(s, op):
+                t = task.apply(s, op)
+                if t not in seen:
+                    seen.add(t)
+                    stack.append(t)
+                    assert len(seen) <= limit
+    return seen
+
+
+def applicable_somewhere(task):
+    """Names of the operators applicable in at least one reachable state."""
+    out = set()
+    for s in reachable_states(task):
+        for op in range(len(task.operators)):
+            if task.applicable(s, op):
+                out.add(str(task.operators[op]))
+    return out
+
+
+def test_oc_like_prunes_the_face_touching_two_things():
+    d, p = oc_like(4)
+    full = instantiate(d, p, prune_mutex=False)
+    pruned = instantiate(d, p)
+    assert len(full.operators) == 27378
+    assert len(pruned.operators) == pruned.stats.operators == 18240
+    assert pruned.stats.mutex_operators == 27378 - 18240
+    assert pruned.facts == full.facts
+    kept = {str(o) for o in pruned.operators}
+    # ?obj-hand = ?obj-loc needs (oc f b0 air) and (oc f b0 tablel): gone
+    assert "(pick bottom b0 tablel bottom top top)" not in kept
+    assert "(pick front b0 tablel bottom top top)" in kept
+
+
+def test_oc_like_two_blocks_nothing_applicable_is_pruned():
+    d, p = oc_like(2)
+    full = instantiate(d, p, prune_mutex=False)
+    pruned = instantiate(d, p)
+    assert len(pruned.operators) < len(full.operators)
+    needed = applicable_somewhere(full)
+    assert needed <= {str(o) for o in pruned.operators}
+
+
+def check_keeps_applicable(domain, problem):
+    full = instantiate(domain, problem, prune_mutex=False)
+    pruned = instantiate(domain, problem)
+    names = [str(o) for o in pruned.operators]
+    assert set(names) <= {str(o) for o in full.operators}
+    assert applicable_somewhere(full) <= set(names)
+    return len(full.operators) - len(names)
+
+
+def small(domain, problem) -> bool:
+    """Few enough facts for an exhaustive state enumeration."""
+    return instantiate(domain, problem, prune_mutex=False).n_facts <= 12
+
+
+@pytest.mark.parametrize("seed", range(300))
+def test_random_invariant_tasks_keep_every_applicable_operator(seed):
+    task = random_invariant_task(seed)
+    if small(*task):
+        check_keeps_applicable(*task)
+
+
+def test_random_invariant_tasks_do_prune():
+    tasks = [random_invariant_task(seed) for seed in range(300)]
+    tested = [t for t in tasks if small(*t)]
+    assert len(tested) >= 200
+    assert sum(1 for t in tested if instantiate(*t).stats.mutex_operators) >= 25
+
+
+@pytest.mark.parametrize("seed", range(100))
+def test_random_tasks_keep_every_applicable_operator(seed):
+    domain, problem = random_task(seed)
+    if small(domain, problem):
+        check_keeps_applicable(domain, problem)
+
+
+def test_ground_check_rejects_an_unbalanced_operator():
+    from ocplan.task.invariants import prune_mutex_operators
+    from ocplan.task.strips import Operator
+
+    facts = (("at", "a", "p1"), ("at", "a", "p2"), ("go",))
+    both = Operator("both", (), (0, 1), (), (2,), ())
+    # 'teleport' adds (at a p2) without requiring and deleting (at a p1):
+    # then (at a p1) and (at a p2) can hold together and 'both' is applicable.
+    teleport = Operator("teleport", (), (), (), (1,), ())
+    kept = prune_mutex_operators(facts, [both, teleport], {0}, {("at", 1)})
+    assert kept == [both, teleport]
+    # a proper move frees the old place: 'both' is never applicable
+    move = Operator("move", (), (0,), (), (1,), (0,))
+    assert prune_mutex_operators(facts, [both, move], {0}, {("at", 1)}) == [move]
+    # an initial state that already breaks the invariant proves nothing
+    assert prune_mutex_operators(facts, [both, move], {0, 1}, {("at", 1)}) == [both, move]
+    # adding two atoms with one key breaks it too
+    split = Operator("split", (), (0,), (), (1, 3), (0,))
+    facts4 = facts + (("at", "a", "p3"),)
+    assert prune_mutex_operators(facts4, [both, split], {0}, {("at", 1)}) == [both, split]
