@@ -60,14 +60,19 @@ class SymbolicValidator:
 
     # -- helpers -----------------------------------------------------------------
 
-    def _ancestors(self, types: Iterable[str]) -> set[str]:
+    def ancestors(self, types: Iterable[str]) -> set[str]:
+        """The given types and all their supertypes."""
         out: set[str] = set()
         for t in types:
             out.update(self.supertypes.get(t, (t, "object")))
         return out
 
+    def object_type_closure(self) -> dict[str, set[str]]:
+        """Each object and constant -> its types and their supertypes."""
+        return {o: self.ancestors(t) for o, t in self.object_types.items()}
+
     def type_ok(self, obj: str, required: tuple[str, ...]) -> bool:
-        return bool(self._ancestors(self.object_types[obj]) & set(required))
+        return bool(self.ancestors(self.object_types[obj]) & set(required))
 
     @staticmethod
     def _ground(atom: Atom, binding: dict[str, str]) -> GroundAtom:

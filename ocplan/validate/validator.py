@@ -126,7 +126,7 @@ def run_physics(checker: SymbolicValidator, steps: Sequence[Any], *, domain_file
     from ocplan.scene import Scene, load_scene
     from ocplan.validate import physics as phys_mod
     from ocplan.validate.mapping import PhysicsMapping, load_mapping
-    from ocplan.validate.world import world_from_facts, world_from_scene
+    from ocplan.validate.world import world_from_facts
 
     dom, prob = checker.domain, checker.problem
     if not isinstance(mapping, PhysicsMapping):
@@ -148,10 +148,9 @@ def run_physics(checker: SymbolicValidator, steps: Sequence[Any], *, domain_file
         scene_source = "<scene>"
     facts = sorted(checker.init)
     if scene is not None:
-        world = phys_mod_world_from_scene(scene, mapping, facts, scene_source, checker)
+        world = _world_from_scene_checked(scene, mapping, facts, scene_source, checker)
     else:
-        types = {o: checker._ancestors(t) for o, t in checker.object_types.items()}
-        world = world_from_facts(mapping, facts, types)
+        world = world_from_facts(mapping, facts, checker.object_type_closure())
     replay_steps = []
     for raw in steps:
         st = _as_step(raw)
@@ -168,7 +167,8 @@ def run_physics(checker: SymbolicValidator, steps: Sequence[Any], *, domain_file
     return result
 
 
-def phys_mod_world_from_scene(scene, mapping, facts, source, checker):
+def _world_from_scene_checked(scene, mapping, facts, source, checker):
+    """The world of a scene file, after checking it has a body for every object that needs one."""
     from ocplan.validate.world import world_from_scene
 
     names = {o.name.lower() for o in scene.objects}

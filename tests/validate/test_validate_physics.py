@@ -78,7 +78,7 @@ def test_oc_and_hybrid_paper_scenes_are_the_same_physical_scene():
         from ocplan.pddl import parse_problem_file
         checker = SymbolicValidator(dom, parse_problem_file(str(p), dom))
         mapping = load_mapping(DOMAINS / enc / "physics.json", dom)
-        types = {o: checker._ancestors(t) for o, t in checker.object_types.items()}
+        types = checker.object_type_closure()
         worlds[enc] = world_from_facts(mapping, checker.init, types)
     oc, hy = worlds["oc"], worlds["hybrid"]
     assert sorted(oc.poses) == sorted(hy.poses) == ["a", "b", "c", "d", "tablel", "tablem", "tabler"]
@@ -251,7 +251,7 @@ def test_scene_file_is_used(tmp_path):
     from ocplan.pddl import parse_problem_file
     checker = SymbolicValidator(dom, parse_problem_file(str(p), dom))
     mapping = load_mapping(DOMAINS / "oc" / "physics.json", dom)
-    types = {o: checker._ancestors(t) for o, t in checker.object_types.items()}
+    types = checker.object_type_closure()
     world = world_from_facts(mapping, checker.init, types)
     objs = []
     for name, pose in sorted(world.poses.items()):
@@ -306,3 +306,22 @@ def test_wrongly_typed_face_fails_the_step_not_the_run():
     r = replay("hybrid", s)
     assert r.symbolic.reason.value == "wrong-type" and r.exit_code == 1
     assert r.physics.failed_step == 1 and r.physics.check == "face-name"
+
+
+@pytest.mark.parametrize("enc", ["oc", "hybrid"])
+def test_initial_state_with_a_block_in_the_hand(enc):
+    """Start from the state after step 1 (d held): the rest of the plan replays from it."""
+    from ocplan.pddl import parse_problem_file
+    from ocplan.pddl.ast import Atom, Constant
+    d, p, plan = paper_files(enc)
+    dom = parse_domain_file(str(d))
+    prob = parse_problem_file(str(p), dom)
+    steps = paper_steps(enc)
+    after_1 = SymbolicValidator(dom, prob).states(steps)[1]
+    init = tuple(Atom(a[0], tuple(Constant(x) for x in a[1:])) for a in sorted(after_1))
+    prob1 = dataclasses.replace(prob, init=init)
+    r = validate_plan(dom, prob1, steps[1:], physics=True, domain_file=d)
+    assert r.valid, r.text()
+    assert r.physics.steps[0].kind == "place" and len(r.physics.steps) == 15
+    r = validate_plan(dom, prob1, steps, physics=True, domain_file=d)   # picking again: the hand is full
+    assert r.physics.failed_step == 1 and r.physics.check == "hand-empty"

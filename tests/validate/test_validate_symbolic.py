@@ -226,3 +226,12 @@ def test_report_text_is_val_like(paper):
     assert "Plan failed at step 1" in text and "Plan Repair Advice" in text and "(Set (" in text
     assert report.exit_code == 1
     assert "Plan valid" in validate_plan(d, p, steps).text()
+
+
+def test_declared_cost_is_compared(toy):
+    d, p = toy
+    plan = parse_plan("(move t x y)\n(fly pl ap hub)\n; cost = 2 (unit cost)\n")
+    r = validate_symbolic(d, p, plan.steps, plan.cost)
+    assert r.valid and r.cost == 13
+    assert r.warnings and "cost = 2" in r.warnings[0]
+    assert not validate_symbolic(d, p, plan.steps, 13).warnings
