@@ -1,0 +1,367 @@
+"""The paper's grounding experiments (section "State Abstraction"), GMM against KDE.
+
+Online experiment: the same ``scenarios`` random PyBullet scenes are shown in
+``sequences`` random orders to a fresh grounder per order; per scenario we record
+the performance index (correct inferences / evaluated predicates), the ratio of
+instructions (instructions / evaluated), the ratio of misclassifications (wrong
+inferences / inferences) and the model time, then average over the orders.
+
+Batch experiment: every (on|under, o1, o2) sample of the scenes, 90 % to train and
+10 % to test; a test sample is classified true when P+ >= 0.8, false when
+P+ <= 0.2, else unclassified (the paper's "Comparison of predicate evaluation").
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from ocplan.errors import InputError
+from ocplan.grounding.features import FeatureMap
+from ocplan.grounding.grounder import SymbolGrounder, make_grounder, save_models
+from ocplan.grounding.oracle import GeometricOracle
+from ocplan.grounding.predicate import PredicateModel
+from ocplan.grounding.scenes import scene_stream
+from ocplan.scene import Scene
+
+PAPER_PREDICATES = {"on": "pairs", "under": "pairs", "in": "hand"}
+METHOD_LABELS = {"gmm": "GMM", "kde": "KDE"}
+# Tuned on the paper scenes (see the closing report); every value can be overridden.
+DEFAULT_GMM_PARAMS: dict[str, Any] = {"thr_dens": 5e-4, "sigma0": 0.05, "sigma_min": 0.005}
+DEFAULT_KDE_PARAMS: dict[str, Any] = {"sigma_min": 0.005}
+# n_c calibrated as the design note's §9 says (only V_z / n_c matters); V_z is the paper's.
+DEFAULT_PREDICATE_PARAMS: dict[str, Any] = {"n_c": 0.005, "v_z": 1e-9, "thr_confidence": 0.7, "thr_prob": 0.8}
+CURVE_FIELDS = (
+    "method",
+    "scenario",
+    "performance_mean",
+    "performance_std",
+    "instructions_mean",
+    "instructions_std",
+    "misclassifications_mean",
+    "misclassifications_std",
+    "time_mean_s",
+    "time_std_s",
+)
+
+
+@dataclass
+class MethodCurves:
+    """Per-scenario metrics of one method: arrays of shape (sequences, scenarios)."""
+
+    performance: np.ndarray
+    instructions: np.ndarray
+    misclassifications: np.ndarray
+    seconds: np.ndarray
+    components: dict[str, int] = field(default_factory=dict)  # last sequence, per model
+
+
+@dataclass
+class Confusion:
+    """Test-set counts for one predicate and method: actual true/false x predicted true/false/unclassified."""
+
+    tp: int = 0
+    fn: int = 0  # actual true, predicted false
+    ut: int = 0  # actual true, unclassified
+    fp: int = 0
+    tn: int = 0
+    uf: int = 0
+
+    @property
+    def performance_true(self) -> float:
+        total = self.tp + self.fn + self.ut
+        return self.tp / total if total else 0.0
+
+    @property
+    def performance_false(self) -> float:
+        total = self.fp + self.tn + self.uf
+        return self.tn / total if total else 0.0
+
+
+@dataclass
+class GroundingExperimentResult:
+    scenarios: int
+    sequences: int
+    seed: int
+    curves: dict[str, MethodCurves]
+    confusion: dict[tuple[str, str], Confusion]  # (predicate, method)
+    files: list[Path]
+    settings: dict[str, Any]
+
+    def final(self, method: str, last: int = 10) -> dict[str, float]:
+        """Mean over the last ``last`` scenarios (and all sequences) of each metric."""
+        c = self.curves[method]
+        k = min(last, c.performance.shape[1])
+        return {
+            "performance": float(np.mean(c.performance[:, -k:])),
+            "instructions": float(np.mean(c.instructions[:, -k:])),
+            "misclassifications": float(np.mean(c.misclassifications[:, -k:])),
+            "time_first_s": float(np.mean(c.seconds[:, :k])),
+            "time_last_s": float(np.mean(c.seconds[:, -k:])),
+        }
+
+    def summary(self) -> str:
+        lines = [f"grounding experiment: {self.scenarios} scenarios x {self.sequences} sequences, seed {self.seed}"]
+        for method in self.curves:
+            f = self.final(method)
+            lines.append(
+                f"  {METHOD_LABELS.get(method, method)}: performance index {f['performance']:.3f}, "
+                f"instructions {f['instructions']:.3f}, misclassifications {f['misclassifications']:.3f} "
+                f"(mean of the last 10 scenarios); time per scenario {1e3 * f['time_first_s']:.2f} ms "
+                f"(first 10) -> {1e3 * f['time_last_s']:.2f} ms (last 10)"
+            )
+        for (pred, method), c in sorted(self.confusion.items()):
+            lines.append(
+                f"  batch {pred} {METHOD_LABELS.get(method, method)}: performance {pred} {c.performance_true:.2f}, "
+                f"not {pred} {c.performance_false:.2f}"
+            )
+        lines += [f"  wrote {p}" for p in self.files]
+        return "\n".join(lines)
+
+
+def _grounder(method: str, settings: Mapping[str, Any]) -> SymbolGrounder:
+    return make_grounder(
+        PAPER_PREDICATES,
+        method,
+        FeatureMap(**settings["features"]),
+        settings[f"{method}_params"],
+        **settings["predicate_params"],
+    )
+
+
+def _truth_table(scenes: Sequence[Scene], oracle: GeometricOracle) -> list[dict[tuple[str, str, str], bool]]:
+    """The oracle's answer for every query of every scene, computed once."""
+    probe = _grounder("gmm", _default_settings())
+    tables = []
+    for scene in scenes:
+        answers = {}
+        for name, (atoms, _) in probe.queries(scene).items():
+            for atom in atoms:
+                answers[atom] = oracle(scene, *atom)
+        tables.append(answers)
+    return tables
+
+
+def _default_settings() -> dict[str, Any]:
+    return {
+        "features": {"frame": "world"},
+        "gmm_params": dict(DEFAULT_GMM_PARAMS),
+        "kde_params": dict(DEFAULT_KDE_PARAMS),
+        "predicate_params": dict(DEFAULT_PREDICATE_PARAMS),
+    }
+
+
+def run_grounding_experiment(
+    scenarios: int = 150,
+    sequences: int = 10,
+    seed: int = 0,
+    out: str | Path | None = None,
+    methods: Sequence[str] = ("gmm", "kde"),
+    gmm_params: Mapping[str, Any] | None = None,
+    kde_params: Mapping[str, Any] | None = None,
+    predicate_params: Mapping[str, Any] | None = None,
+    progress: Callable[[int], None] | None = None,
+    plot: bool = True,
+) -> GroundingExperimentResult:
+    """Run the online and batch experiments; write the result files into ``out`` when given.
+
+    ``progress(n)`` is called with the number of scenario steps just done
+    (total = len(methods) * sequences * scenarios, plus one step for the batch part).
+    """
+    if scenarios < 2:
+        raise InputError("--scenarios must be at least 2")
+    if sequences < 1:
+        raise InputError("--sequences must be at least 1")
+    for m in methods:
+        if m not in METHOD_LABELS:
+            raise InputError(f"unknown method {m!r} (expected gmm or kde)")
+    settings = _default_settings()
+    settings["gmm_params"].update(gmm_params or {})
+    settings["kde_params"].update(kde_params or {})
+    settings["predicate_params"].update(predicate_params or {})
+    out_dir = Path(out) if out is not None else None
+    if out_dir is not None:
+        if out_dir.exists() and not out_dir.is_dir():
+            raise InputError("--out exists and is not a directory", source=str(out_dir))
+        out_dir.mkdir(parents=True, exist_ok=True)
+
+    scenes = list(scene_stream("paper", seed, scenarios))
+    oracle = GeometricOracle()
+    truths = _truth_table(scenes, oracle)
+
+    def teacher(scene: Scene, predicate: str, a: str, b: str) -> bool:
+        return truths[scene.meta["index"]][(predicate, a, b)]
+
+    scenes = [Scene(s.objects, dict(s.meta, index=i)) for i, s in enumerate(scenes)]
+    orders = [np.random.default_rng([seed, 1, k]).permutation(scenarios) for k in range(sequences)]
+
+    curves: dict[str, MethodCurves] = {}
+    for method in methods:
+        shape = (sequences, scenarios)
+        perf, instr, mis, secs = (np.zeros(shape) for _ in range(4))
+        grounder = None
+        for k, order in enumerate(orders):
+            grounder = _grounder(method, settings)
+            for t, index in enumerate(order):
+                r = grounder.observe(scenes[index], teacher)
+                perf[k, t], instr[k, t] = r.performance_index, r.instruction_ratio
+                mis[k, t], secs[k, t] = r.misclassification_ratio, r.seconds
+                if progress:
+                    progress(1)
+        components = {}
+        if grounder is not None:
+            for name, model in grounder.predicates.items():
+                if model.is_fitted():
+                    components[f"{name}+"] = model.positive_.n_components_
+                    components[f"{name}-"] = model.negative_.n_components_
+        curves[method] = MethodCurves(perf, instr, mis, secs, components)
+
+    confusion, trained = _batch_experiment(scenes, truths, methods, settings, seed)
+    if progress:
+        progress(1)
+
+    files: list[Path] = []
+    if out_dir is not None:
+        files.append(_write_curves(out_dir / "curves.csv", curves))
+        if plot:
+            files.append(_plot_curves(out_dir / "curves.png", curves))
+        files += _write_confusion(out_dir, confusion, methods)
+        for method, grounder in trained.items():
+            path = out_dir / f"models-{method}.json"
+            save_models(grounder, path)
+            files.append(path)
+    return GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, files, settings)
+
+
+def _batch_experiment(scenes, truths, methods, settings, seed):
+    """Train on 90 % of all samples, test on 10 %; also return the trained grounders."""
+    rng = np.random.default_rng([seed, 2])
+    probe = _grounder("gmm", settings)
+    samples: dict[str, tuple[list[np.ndarray], list[bool]]] = {}
+    for scene in scenes:
+        for name, (atoms, X) in probe.queries(scene).items():
+            rows, labels = samples.setdefault(name, ([], []))
+            rows.extend(X)
+            labels.extend(truths[scene.meta["index"]][a] for a in atoms)
+    confusion: dict[tuple[str, str], Confusion] = {}
+    trained: dict[str, SymbolGrounder] = {}
+    for method in methods:
+        trained[method] = _grounder(method, settings)
+    for name, (rows, labels) in samples.items():
+        X, y = np.array(rows), np.array(labels, dtype=bool)
+        perm = rng.permutation(len(X))
+        n_test = max(1, int(round(0.1 * len(X))))
+        test, train = perm[:n_test], perm[n_test:]
+        for method in methods:
+            model: PredicateModel = trained[method].predicates[name]
+            model.partial_fit(X[train], y[train])
+            if name not in ("on", "under"):
+                continue
+            p_true = model.predict_proba(X[test])[:, 1]
+            thr = model.thr_prob
+            c = Confusion()
+            for actual, p in zip(y[test], p_true):
+                predicted = "t" if p >= thr else ("f" if p <= 1 - thr else "u")
+                if actual:
+                    c.tp += predicted == "t"
+                    c.fn += predicted == "f"
+                    c.ut += predicted == "u"
+                else:
+                    c.fp += predicted == "t"
+                    c.tn += predicted == "f"
+                    c.uf += predicted == "u"
+            confusion[(name, method)] = c
+    return confusion, trained
+
+
+def _write_curves(path: Path, curves: Mapping[str, MethodCurves]) -> Path:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CURVE_FIELDS)
+        for method, c in curves.items():
+            for t in range(c.performance.shape[1]):
+                row = [method, t + 1]
+                for arr in (c.performance, c.instructions, c.misclassifications, c.seconds):
+                    row += [f"{np.mean(arr[:, t]):.6g}", f"{np.std(arr[:, t]):.6g}"]
+                w.writerow(row)
+    return path
+
+
+def _plot_curves(path: Path, curves: Mapping[str, MethodCurves]) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"gmm": "tab:red", "kde": "tab:blue"}
+    panels = [
+        ("performance", "A: performance index"),
+        ("instructions", "B: ratio of instructions"),
+        ("misclassifications", "C: ratio of misclassifications"),
+        ("seconds", "D: computation time per scenario (ms)"),
+    ]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, (attr, title) in zip(axes.ravel(), panels):
+        for method, c in curves.items():
+            data = getattr(c, attr) * (1e3 if attr == "seconds" else 1.0)
+            x = np.arange(1, data.shape[1] + 1)
+            mean, std = data.mean(axis=0), data.std(axis=0)
+            colour = colours.get(method)
+            ax.plot(x, mean, color=colour, label=METHOD_LABELS.get(method, method), linewidth=1.2)
+            if attr != "seconds":
+                ax.fill_between(x, mean - std, mean + std, color=colour, alpha=0.2, linewidth=0)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("scenario")
+        ax.grid(alpha=0.3)
+        if attr != "seconds":
+            ax.set_ylim(-0.02, 1.02)
+    axes[0, 0].legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _write_confusion(out_dir: Path, confusion: Mapping[tuple[str, str], Confusion], methods: Sequence[str]) -> list[Path]:
+    csv_path = out_dir / "confusion.csv"
+    with csv_path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["predicate", "method", "actual", "predicted_true", "predicted_false", "unclassified", "performance"])
+        for (pred, method), c in sorted(confusion.items()):
+            w.writerow([pred, method, "true", c.tp, c.fn, c.ut, f"{c.performance_true:.4f}"])
+            w.writerow([pred, method, "false", c.fp, c.tn, c.uf, f"{c.performance_false:.4f}"])
+    md_path = out_dir / "confusion.md"
+    labels = [METHOD_LABELS.get(m, m) for m in methods]
+    lines = [
+        "# Comparison of predicate evaluation",
+        "",
+        "Columns: the actual value of the test sample; rows: the prediction at the 0.8 probability",
+        "threshold (P+ >= 0.8 true, P+ <= 0.2 false, otherwise unclassified).",
+        "Performance = correct predictions / test samples of that column.",
+        "",
+    ]
+    for pred in ("on", "under"):
+        if not any((pred, m) in confusion for m in methods):
+            continue
+        cs = [confusion[(pred, m)] for m in methods]
+        header = f"| | {' | '.join(f'`{pred}` {l}' for l in labels)} | {' | '.join(f'`not {pred}` {l}' for l in labels)} |"
+        lines += [header, "|---" * (1 + 2 * len(methods)) + "|"]
+        lines.append(f"| `{pred}` | " + " | ".join(str(c.tp) for c in cs) + " | " + " | ".join(str(c.fp) for c in cs) + " |")
+        lines.append(f"| `not {pred}` | " + " | ".join(str(c.fn) for c in cs) + " | " + " | ".join(str(c.tn) for c in cs) + " |")
+        lines.append("| Unclassified | " + " | ".join(str(c.ut) for c in cs) + " | " + " | ".join(str(c.uf) for c in cs) + " |")
+        lines.append(
+            "| **Performance** | "
+            + " | ".join(f"{c.performance_true:.2f}" for c in cs)
+            + " | "
+            + " | ".join(f"{c.performance_false:.2f}" for c in cs)
+            + " |"
+        )
+        lines.append("")
+    md_path.write_text("\n".join(lines))
+    return [csv_path, md_path]
+
+
+__all__ = ["GroundingExperimentResult", "PAPER_PREDICATES", "run_grounding_experiment"]
