@@ -525,6 +525,10 @@ class Replay:
                                    f"{obj} would overlap " + ", ".join(overlaps) if overlaps
                                    else f"{obj} overlaps nothing"))
         baseline[obj] = pose
+        attempted = None
+        if self.render and not all(c.ok for c in checks):   # show the placement as attempted
+            marker = face_center(body, pose, grasp_axis if grasp_axis is not None else -obj_axis)
+            attempted = sim.image(w, markers=[(marker, (1, 0.6, 0.6, 1))])
         sim.step(cfg.hold_s)
         after = sim.poses()
         speeds = sim.speeds()
@@ -543,7 +547,9 @@ class Replay:
             f"{obj} rests on its face {obj_face} on {loc}" if rests else
             (f"{obj} no longer touches {loc}" if not touching else
              f"{obj} ended on face {_face_name(mp, down_axis)}, not {obj_face}")))
-        if self.render:
+        if attempted is not None:
+            self.images.append(attempted)
+        elif self.render:
             marker = face_center(body, after[obj], grasp_axis if grasp_axis is not None else -obj_axis)
             self.images.append(sim.image(w, markers=[(marker, (1, 0.6, 0.6, 1))]))
         w.poses[obj] = pose
