@@ -147,3 +147,14 @@ def test_thresholds_are_configurable():
     assert json.loads(r.output)["physics"]["reason"] == "force"
     r = run(OC / "paper-16.plan", "--physics-param", "max_speed=1")
     assert r.exit_code == exitcodes.INPUT_ERROR and "expected NAME=VALUE" in r.output
+
+
+def test_symbolic_path_imports_no_physics_libraries():
+    code = ("import sys\n"
+            "from ocplan.validate.command import run_validate\n"
+            f"r = run_validate({str(OC / 'paper-16.plan')!r})\n"
+            "assert r.valid\n"
+            "print(sorted(m for m in ('numpy', 'pybullet', 'scipy', 'matplotlib') if m in sys.modules))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
