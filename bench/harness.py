@@ -378,6 +378,20 @@ def machine_note() -> str:
             f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start")
 
 
+def code_version() -> str:
+    """The checkout's commit, and whether ocplan/ has uncommitted changes (the
+    editable install runs the working tree, which others may edit mid-run)."""
+    try:
+        head = subprocess.run(["git", "-C", str(REPO_DIR), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO_DIR), "status", "--porcelain", "--",
+                                "ocplan"], capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return "unknown"
+    n = len([line for line in dirty.splitlines() if line.strip()])
+    return f"commit {head or '?'}" + (f", {n} uncommitted file(s) under ocplan/" if n else "")
+
+
 def fresh_copy(problem: Problem, workdir: Path) -> tuple[Path, Path]:
     """Copy domain and problem into workdir (pyperplan writes PROBLEM.soln beside it)."""
     dom = workdir / "domain.pddl"

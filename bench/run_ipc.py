@@ -409,7 +409,8 @@ def main(argv: list[str] | None = None) -> int:
               f"- problems: {len(problems)} of {n_total}; configurations: "
               + ", ".join(f"`{c.name}` ({c.description})" for c in configs),
               f"- plan validation: {validators}",
-              f"- PYTHONHASHSEED: {args.hashseed if args.hashseed is not None else 'inherited'}"]
+              f"- PYTHONHASHSEED: {args.hashseed if args.hashseed is not None else 'inherited'}",
+              f"- ocplan code: {harness.code_version()} at start"]
     (out / "header.md").write_text("\n".join(header) + "\n")
 
     done: set[tuple[str, str, str]] = set()
