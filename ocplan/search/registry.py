@@ -171,6 +171,12 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
 
 def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, weight: float,
          preferred: bool, successors: SuccessorGenerator) -> SearchResult:
+    if (search == "astar" and weight == 1 and h is not None
+            and getattr(task, "symmetry", None) is not None):
+        # A task from ocplan.search.symmetry.symmetric_instantiate: one state per orbit.
+        from ocplan.search.orbit import orbit_astar_search
+
+        return orbit_astar_search(task, h, budget, successors)
     if search == "bfs":
         return breadth_first_search(task, budget, successors)
     if search == "ucs" or (search in ("astar", "wastar") and isinstance(h, BlindHeuristic)):

@@ -6,7 +6,9 @@ tree node reached instead of one mask test per operator.  ``NaiveSuccessors``
 scans every operator; it is the reference the fast one is tested against.
 
 Tree shape: every operator's literals (positive and negative preconditions)
-are sorted by a global rank (most frequent literal first).  A node holds the
+are sorted by a global rank: literals that rarely hold first (measured on a
+few seeded random walks), so a failing test prunes a whole subtree early; ties
+go to the literal shared by more operators.  A node holds the
 operators that have consumed the same literal prefix; operators with no
 literal left are applicable once the node is reached, the others are grouped
 by their next literal, one ``if`` per group.  Groups sit side by side, so the
@@ -21,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ocplan.task.strips import GroundTask
+from ocplan.task.strips import GroundTask, bits
 
 # Literal encoding used while building the tree: 2*f for "fact f holds",
 # 2*f + 1 for "fact f does not hold".
@@ -55,8 +57,18 @@ class SuccessorGenerator:
             return [f"if (state & {pre_mask[o]}) == {pre_mask[o]} and not state & {neg_mask[o]}:",
                     f"    r.append({o})"]
 
+        freq: dict[int, int] = {}
+        for ls in lits:
+            for lit in ls:
+                freq[lit] = freq.get(lit, 0) + 1
+        prob = sample_fact_probabilities(task)
+
+        def rarest_first(lit: int) -> tuple:
+            p = prob[lit >> 1]
+            return (round(1 - p if lit & 1 else p, 1), -freq[lit], lit)
+
         self.source, self._fn = compile_tree(
-            "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r")
+            "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r", key=rarest_first)
 
     @property
     def function(self) -> Callable[[int], list[int]]:
@@ -67,9 +79,35 @@ class SuccessorGenerator:
         return self._fn(state)
 
 
+def sample_fact_probabilities(task: GroundTask, n_states: int = 100, walk: int = 30,
+                              seed: int = 0) -> list[float]:
+    """How often each fact holds in states met on seeded random walks from the
+    initial state (naive successors; deterministic)."""
+    import random
+
+    rng = random.Random(seed)
+    naive = NaiveSuccessors(task)
+    counts = [0] * task.n_facts
+    seen = 0
+    while seen < n_states:
+        s = task.init
+        for _ in range(walk):
+            ops = naive(s)
+            if not ops:
+                break
+            s = task.apply(s, rng.choice(ops))
+            seen += 1
+            for f in bits(s):
+                counts[f] += 1
+        if not task.operators or not naive(task.init):
+            break
+    return [c / max(1, seen) for c in counts]
+
+
 def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[str],
                  leaf: Callable[[list[int]], list[str]], deep: Callable[[int], list[str]],
-                 result: str) -> tuple[str, Callable]:
+                 result: str, key: Callable[[int], object] | None = None
+                 ) -> tuple[str, Callable]:
     """Compile a decision tree over the items' literals to ``name(state)``.
 
     ``literals[i]`` are item i's conditions (2*f: f holds, 2*f + 1: f does not);
@@ -84,7 +122,7 @@ def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[
             freq[lit] = freq.get(lit, 0) + 1
     # Most frequent literal first: items share long prefixes near the root.
     # Ties by literal id keep the tree independent of dict order.
-    order = sorted(freq, key=lambda lit: (-freq[lit], lit))
+    order = sorted(freq, key=key or (lambda lit: (-freq[lit], lit)))
     rank = {lit: i for i, lit in enumerate(order)}
     seqs = [sorted(set(ls), key=rank.__getitem__) for ls in literals]
 

@@ -349,9 +349,29 @@ def _generators(elements: tuple[ObjectPerm, ...]) -> list[tuple[int, int, int]]:
     return tree
 
 
-def ground_symmetry(task: GroundTask, symmetry: ObjectSymmetry) -> TaskSymmetry | None:
+def _maps_structure(task: GroundTask, fperm: tuple[int, ...], operm: tuple[int, ...]) -> bool:
+    """True when the permutation maps every operator's conditions, effects and
+    cost onto its image's, and the goal onto itself (the instantiator compiles
+    by structure, so this holds unless something non-structural crept in)."""
+    def image(ids: tuple[int, ...]) -> tuple[int, ...]:
+        return tuple(sorted(map(fperm.__getitem__, ids)))
+
+    ops = task.operators
+    if image(task.goal) != task.goal or image(task.goal_neg) != task.goal_neg:
+        return False
+    for o, j in zip(ops, operm):
+        p = ops[j]
+        if (o.cost != p.cost or image(o.pre) != p.pre or image(o.add) != p.add
+                or image(o.delete) != p.delete or image(o.pre_neg) != p.pre_neg):
+            return False
+    return True
+
+
+def ground_symmetry(task: GroundTask, symmetry: ObjectSymmetry,
+                    verify: bool = False) -> TaskSymmetry | None:
     """The group on ``task``'s ids; None when some image is missing from the task
-    (the task is not closed under the group: see ``close_problem``)."""
+    (the task is not closed under the group: see ``close_problem``) or, with
+    ``verify``, when a generator does not map the operators' structure."""
     objs = symmetry.objects
     elements = symmetry.elements
     fact_id = {atom: i for i, atom in enumerate(task.facts)}
@@ -370,6 +390,11 @@ def ground_symmetry(task: GroundTask, symmetry: ObjectSymmetry) -> TaskSymmetry 
             op_perm[k] = tuple(op_id[(o.name, tuple(map(rename.__getitem__, o.args)))]
                                for o in task.operators)
         except KeyError:
+            return None
+        if verify and not _maps_structure(task, fact_perm[k], op_perm[k]):
+            return None
+        goal = tuple(sorted(map(fact_perm[k].__getitem__, task.goal)))
+        if goal != task.goal:  # cheap sanity check, always on
             return None
     for m, g, k in tree:  # the others: compose (first k, then g)
         if fact_perm[m] is None:
