@@ -20,6 +20,9 @@ static facts compiled away:
   cannot change a state are dropped too: adding a precondition, deleting a
   fact the operator requires to be false.  (This lets relevance analysis see
   that, e.g., rovers' communicate actions only re-add what they need.)
+* Operators without effects are dropped, and so (by default) are operators
+  whose preconditions are mutex under invariants proved by
+  ``ocplan.task.invariants``; neither kind can be useful in a plan.
 * A goal that can never hold stays visible: an unreachable goal atom is kept
   as a fact no operator adds, and a statically false goal literal becomes the
   goal fact ``FALSE_GOAL`` (never added).
@@ -49,6 +52,7 @@ class InstantiationStats:
     operators: int             # operators in the task
     reachable_operators: int   # relaxed-reachable, before mutex and relevance pruning
     mutex_operators: int       # removed because their preconditions are mutex
+    no_effect_operators: int   # removed because they change nothing
     static_atoms: int          # initial atoms of static predicates, compiled away
     seconds: float             # wall time of instantiate()
 
@@ -58,6 +62,7 @@ class InstantiationStats:
             "operators": self.operators,
             "reachable_operators": self.reachable_operators,
             "mutex_operators": self.mutex_operators,
+            "no_effect_operators": self.no_effect_operators,
             "static_atoms": self.static_atoms,
             "instantiate_s": round(self.seconds, 6),
         }
@@ -114,9 +119,12 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
 
     init_ids = {fact_id[a] for a in init_atoms if a in fact_id}
     reachable = len(operators)
+    # An operator without effects never changes a state: no plan needs it.
+    operators = [o for o in operators if o.add or o.delete]
+    without_effect = reachable - len(operators)
     if prune_mutex:
         operators = prune_mutex_operators(facts, operators, init_ids, lifted_candidates(lifted))
-    mutex_pruned = reachable - len(operators)
+    mutex_pruned = reachable - without_effect - len(operators)
     init_state = 0
     for i in init_ids:
         init_state |= 1 << i
@@ -139,6 +147,7 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         operators=len(task.operators),
         reachable_operators=reachable,
         mutex_operators=mutex_pruned,
+        no_effect_operators=without_effect,
         static_atoms=len(static_init),
         seconds=time.perf_counter() - start,
     )

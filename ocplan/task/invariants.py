@@ -5,108 +5,168 @@ domain's ``pick`` with ``?obj-hand = ?obj-loc``, which needs both
 ``(oc f x air)`` and ``(oc f x loc)``: one face cannot touch two things.  Such
 operators are never applicable, but they cost the search a successor test
 and mislead relaxation heuristics.  Fast Downward removes them with its
-invariant synthesis; this module does a simpler, ground version of it.
+invariant synthesis; this module does a smaller version of the same idea.
 
-A *candidate* is a predicate ``P`` and one argument position ``c``; it claims
-"for every value of the other arguments, at most one atom of ``P`` is true"
-(for ``oc``: a face of an object touches one thing).  A candidate is proved by
-induction over the ground operators: it holds initially, and every operator
-applicable in a state satisfying all surviving candidates keeps it:
+An *invariant group* is a set of *parts* ``(predicate, key positions)``.  It
+claims: for every value of the key, at most one atom of the group is true.
+The arguments at the key positions form an atom's key; the other positions
+are "counted".  Examples: ``{(oc, (0, 1))}`` (face 0 of object 1 touches one
+thing); for blocks, ``{(clear, (0,)), (holding, (0,)), (on, (1,))}`` (a block
+is clear, held, or has one block on it).
 
-* an operator whose preconditions contain two different atoms with the same
-  key (under some surviving candidate) is never applicable: nothing to check;
-* otherwise, each atom it adds must be the only one it adds with that key, and
-  it must require and delete an atom with that key (the only one true).
-
-Candidates that fail are dropped and the check repeats until nothing changes,
-so the survivors form one jointly inductive invariant.  Operators whose
-preconditions violate it are then removed; no plan loses an applicable step.
+1. Candidates come from the schemas (``lifted_candidates``), as in Fast
+   Downward: start from single predicates with at most one counted position;
+   when a schema adds an atom of the group without requiring and deleting an
+   atom with the same key, try to extend the group with the predicate of one
+   of the schema's required-and-deleted atoms.  Only groups that pass this
+   schema-level check are kept.
+2. The proof is on the ground operators (``prune_mutex_operators``), by
+   induction: the initial state satisfies the group, and every operator
+   applicable in a state satisfying all surviving groups keeps them.  An
+   operator whose preconditions hold two different atoms with the same key
+   (under a surviving group) is never applicable: nothing to check.
+   Otherwise each atom it adds must be the only one it adds with that key,
+   and it must require and delete an atom with that key (the only one true).
+   Groups that fail are dropped and the check repeats until nothing changes,
+   so the survivors are one jointly inductive invariant.
+3. Operators whose preconditions violate it are removed.  They are never
+   applicable in a reachable state, so no plan loses a step.
 """
 from __future__ import annotations
+
+import itertools
 
 from ocplan.task.reachability import LiftedAction
 from ocplan.task.strips import GroundAtom, Operator
 
+Part = tuple[str, tuple[int, ...]]  # (predicate, argument positions of the key)
+Group = frozenset  # of Part
 
-def lifted_candidates(actions: list[LiftedAction]) -> set[tuple[str, int]]:
-    """The candidates worth a ground check, from the schemas alone.
+MAX_CANDIDATES = 500  # groups examined at the schema level, a time bound
 
-    A candidate (P, c) is kept only if some schema has two positive
-    preconditions on P (else it can never show a precondition mutex), and
-    every schema that adds an atom of P also requires and deletes an atom of
-    P written with the same terms at the key positions (else the ground
-    check would fail anyway).  Dropping a candidate is always safe: it only
-    means less pruning."""
-    useful: set[tuple[str, int]] = set()
+
+def lifted_candidates(actions: list[LiftedAction]) -> list[Group]:
+    """The invariant groups worth a ground check, in a deterministic order."""
+    arity: dict[str, int] = {}
+    fluents: set[str] = set()
     for a in actions:
-        preds = [p for p, _ in a.pos]
-        for p, slots in a.pos:
-            if preds.count(p) > 1:
-                useful.update((p, c) for c in range(len(slots)))
-    out = set()
-    for pred, c in useful:
-        if all(_lifted_balanced(a, pred, c) for a in actions):
-            out.add((pred, c))
-    return out
-
-
-def _lifted_balanced(a: LiftedAction, pred: str, c: int) -> bool:
-    freed = [slots for p, slots in a.delete if p == pred and (p, slots) in a.pos]
-    for p, slots in a.add:
-        if p != pred or (p, slots) in a.pos:  # adding a precondition changes nothing
+        for p, slots in (*a.pos, *a.add, *a.delete, *a.neg_fluent):
+            arity[p] = len(slots)
+        fluents.update(p for p, _ in (*a.add, *a.delete))
+    queue: list[Group] = []
+    for p in sorted(fluents):
+        n = arity[p]
+        queue.append(frozenset([(p, tuple(range(n)))]))
+        for c in range(n):
+            queue.append(frozenset([(p, tuple(i for i in range(n) if i != c))]))
+    seen = set(queue)
+    proven: list[Group] = []
+    head = 0
+    while head < len(queue):
+        group = queue[head]
+        head += 1
+        failure = _first_failure(group, actions)
+        if failure is None:
+            proven.append(group)
             continue
-        key = slots[:c] + slots[c + 1:]
-        if not any(d[:c] + d[c + 1:] == key for d in freed):
-            return False
-    return True
+        for refined in _refinements(group, *failure):
+            if refined not in seen and len(seen) < MAX_CANDIDATES:
+                seen.add(refined)
+                queue.append(refined)
+    return [g for g in proven if _useful(g, actions)]
+
+
+def _key(part_positions: tuple[int, ...], slots: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(slots[p] for p in part_positions)
+
+
+def _first_failure(group: Group, actions: list[LiftedAction]):
+    """(action, key terms) of the first add effect that the schema-level check
+    cannot balance, or None."""
+    parts = dict(group)
+    for a in actions:
+        freed = {_key(parts[p], slots) for p, slots in a.delete
+                 if p in parts and (p, slots) in a.pos}
+        for p, slots in a.add:
+            if p not in parts or (p, slots) in a.pos:  # adding a precondition changes nothing
+                continue
+            key = _key(parts[p], slots)
+            if key not in freed:
+                return a, key
+    return None
+
+
+def _refinements(group: Group, action: LiftedAction, key: tuple[int, ...]):
+    """Groups extended by a part that would let ``action`` free ``key``."""
+    preds = {p for p, _ in group}
+    for p, slots in action.delete:
+        if p in preds or (p, slots) not in action.pos:
+            continue
+        choices = [[i for i, s in enumerate(slots) if s == k] for k in key]
+        for positions in itertools.product(*choices):
+            if len(set(positions)) == len(positions):
+                yield group | {(p, positions)}
+
+
+def _useful(group: Group, actions: list[LiftedAction]) -> bool:
+    """Whether the group can show some precondition pair mutex: two
+    preconditions of one schema in the group, not both of a part without
+    counted positions and the same predicate (their keys are the atoms)."""
+    parts = dict(group)
+    for a in actions:
+        inside = [(p, slots) for p, slots in a.pos if p in parts]
+        for (p1, s1), (p2, s2) in itertools.combinations(inside, 2):
+            if p1 != p2 or len(parts[p1]) < len(s1):
+                return True
+    return False
 
 
 def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operator],
-                          init: set[int], candidates: set[tuple[str, int]]) -> list[Operator]:
+                          init: set[int], groups: list[Group]) -> list[Operator]:
     """``operators`` without those whose preconditions are mutex under the
-    invariants proved from ``candidates`` ((predicate, counted position)
-    pairs).  ``init`` holds the initial fact ids."""
-    if not candidates:
+    invariant groups that the ground check proves.  ``init`` holds the
+    initial fact ids."""
+    if not groups:
         return operators
-    by_pred: dict[str, list[int]] = {}
-    for pred, c in sorted(candidates):
-        by_pred.setdefault(pred, []).append(c)
-    cand_id = {pc: i for i, pc in enumerate(sorted(candidates))}
-    # fact id -> [(candidate id, key id)], its keys under every candidate of its predicate
+    parts_of: dict[str, list[tuple[int, tuple[int, ...]]]] = {}
+    for gid, group in enumerate(groups):
+        for pred, positions in sorted(group):
+            parts_of.setdefault(pred, []).append((gid, positions))
+    # fact id -> [(group id, key id)]: its key under every group it belongs to
     keys_of: list[list[tuple[int, int]]] = []
     key_ids: dict[tuple, int] = {}
     for atom in facts:
-        pred, args = atom[0], atom[1:]
+        args = atom[1:]
         entry = []
-        for c in by_pred.get(pred, ()):
-            cand = cand_id[(pred, c)]
-            key = (cand, *args[:c], *args[c + 1:])
-            entry.append((cand, key_ids.setdefault(key, len(key_ids))))
+        for gid, positions in parts_of.get(atom[0], ()):
+            key = (gid, *(args[p] for p in positions))
+            entry.append((gid, key_ids.setdefault(key, len(key_ids))))
         keys_of.append(entry)
     relevant = [i for i, o in enumerate(operators)
                 if any(keys_of[f] for f in o.pre) or any(keys_of[f] for f in o.add)]
 
-    alive = [True] * len(cand_id)
-    # The initial state must satisfy each candidate.
+    alive = [True] * len(groups)
+    # The initial state must satisfy each group.
     seen: set[int] = set()
     for f in init:
-        for cand, key in keys_of[f]:
+        for gid, key in keys_of[f]:
             if key in seen:
-                alive[cand] = False
+                alive[gid] = False
             seen.add(key)
 
+    mutex: set[int] = set()
     changed = True
     while changed and any(alive):
         changed = False
-        mutex: set[int] = set()
+        mutex = set()
         for i in relevant:
             o = operators[i]
-            keys = [key for f in o.pre for cand, key in keys_of[f] if alive[cand]]
+            keys = [key for f in o.pre for gid, key in keys_of[f] if alive[gid]]
             if len(keys) != len(set(keys)):
-                mutex.add(i)  # never applicable while the live candidates hold
+                mutex.add(i)  # never applicable while the live groups hold
                 continue
-            for cand in _unbalanced(o, keys_of, alive):
-                alive[cand] = False
+            for gid in _unbalanced(o, keys_of, alive):
+                alive[gid] = False
                 changed = True
     # After a pass without changes, ``mutex`` is exact for the final invariant.
     if not any(alive) or not mutex:
@@ -115,19 +175,19 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
 
 
 def _unbalanced(o: Operator, keys_of: list, alive: list) -> list[int]:
-    """The live candidates that applying ``o`` may break."""
+    """The live groups that applying ``o`` may break."""
     broken = []
     if not o.add:
         return broken
     # Keys whose (only) true atom o requires and deletes.
     delete = set(o.delete)
-    freed = {key for f in o.pre if f in delete for cand, key in keys_of[f]}
+    freed = {key for f in o.pre if f in delete for gid, key in keys_of[f]}
     added = set()
     for f in o.add:
-        for cand, key in keys_of[f]:
-            if not alive[cand]:
+        for gid, key in keys_of[f]:
+            if not alive[gid]:
                 continue
             if key in added or key not in freed:
-                broken.append(cand)
+                broken.append(gid)
             added.add(key)
     return broken

@@ -25,7 +25,7 @@ def naive_reachable(domain: Domain, problem: Problem) -> dict[tuple, dict]:
     (of predicates in no effect) removed from ``pre``, statically true
     negative literals removed from ``pre_neg``, and the effects that cannot
     change a state removed (adds of preconditions, deletes of added facts or
-    of facts required false)."""
+    of facts required false); actions without effects are left out."""
     members = _objects_of(domain, problem)
     everything = members.get("object", set())
     effect_preds = {a.predicate for s in domain.schemas for a in (*s.add, *s.delete)}
@@ -77,8 +77,9 @@ def naive_reachable(domain: Domain, problem: Problem) -> dict[tuple, dict]:
                     if not add <= reached:
                         reached |= add
                         changed = True
-    # Negative literals and deletes on atoms that never become true are dropped.
+    # Negative literals and deletes on atoms that never become true are dropped,
+    # and so are the actions left without effects.
     for entry in result.values():
         entry["pre_neg"] &= reached
         entry["delete"] &= reached
-    return result
+    return {k: e for k, e in result.items() if e["add"] or e["delete"]}

@@ -75,12 +75,13 @@ def test_false_static_precondition_means_no_operator():
     d = domain([schema("fly", "?x ?y", ["at ?x", "airport ?y"], ["at ?y"], ["at ?x"])])
     p = problem("a b c", ["at a", "airport b"], ["at b"])
     task = instantiate(d, p)
-    assert op_names(task) == ["(fly a b)", "(fly b b)"]
-    o = find(task, "(fly b b)")
-    # deletes then adds: (at b) stays true, so it is no delete; adding a
-    # precondition is no effect either
-    assert o.delete == () and o.add == ()
-    assert atoms_of(task, o.pre) == {("at", "b")}
+    # (fly b b) deletes and adds (at b): it stays true (deletes first), so the
+    # operator changes nothing and is dropped
+    assert op_names(task) == ["(fly a b)"]
+    assert task.stats.reachable_operators == 2 and task.stats.no_effect_operators == 1
+    o = find(task, "(fly a b)")
+    assert atoms_of(task, o.pre) == {("at", "a")}
+    assert atoms_of(task, o.add) == {("at", "b")} and atoms_of(task, o.delete) == {("at", "a")}
 
 
 def test_add_and_delete_of_the_same_fact_keeps_it_true():

@@ -99,14 +99,14 @@ def test_ground_check_rejects_an_unbalanced_operator():
     # 'teleport' adds (at a p2) without requiring and deleting (at a p1):
     # then (at a p1) and (at a p2) can hold together and 'both' is applicable.
     teleport = Operator("teleport", (), (), (), (1,), ())
-    kept = prune_mutex_operators(facts, [both, teleport], {0}, {("at", 1)})
+    kept = prune_mutex_operators(facts, [both, teleport], {0}, [frozenset({("at", (0,))})])
     assert kept == [both, teleport]
     # a proper move frees the old place: 'both' is never applicable
     move = Operator("move", (), (0,), (), (1,), (0,))
-    assert prune_mutex_operators(facts, [both, move], {0}, {("at", 1)}) == [move]
+    assert prune_mutex_operators(facts, [both, move], {0}, [frozenset({("at", (0,))})]) == [move]
     # an initial state that already breaks the invariant proves nothing
-    assert prune_mutex_operators(facts, [both, move], {0, 1}, {("at", 1)}) == [both, move]
+    assert prune_mutex_operators(facts, [both, move], {0, 1}, [frozenset({("at", (0,))})]) == [both, move]
     # adding two atoms with one key breaks it too
     split = Operator("split", (), (0,), (), (1, 3), (0,))
     facts4 = facts + (("at", "a", "p3"),)
-    assert prune_mutex_operators(facts4, [both, split], {0}, {("at", 1)}) == [both, split]
+    assert prune_mutex_operators(facts4, [both, split], {0}, [frozenset({("at", (0,))})]) == [both, split]

@@ -1,11 +1,10 @@
 """Instantiation of the 98 IPC problems in ../shared/benchmarks/ipc.
 
-ipc_counts.csv pins ocplan's fact and operator counts (with and without
-relevance pruning) next to Fast Downward's translator counts, measured with
-``fast-downward.py --translate`` ("N of M operators necessary": M reachable,
-N after its relevance analysis).  Fast Downward also drops operators whose
-preconditions are mutex by its invariant analysis (e.g. blocks' (stack a a)),
-which ocplan does not do, so its count may only be smaller than ocplan's.
+ipc_counts.csv pins ocplan's fact and operator counts (relaxed-reachable;
+final, after dropping operators without effects or with mutex preconditions;
+after relevance pruning) next to Fast Downward's translator counts, measured
+with ``fast-downward.py --translate`` ("N of M operators necessary": M
+reachable, N after its relevance analysis).
 """
 import csv
 from pathlib import Path
@@ -42,8 +41,8 @@ def test_ipc_problem_instantiates_with_pinned_counts(ipc_dir, name):
     row = COUNTS[name]
     dom, prob = load(ipc_dir, name)
     task = instantiate(dom, prob)
-    assert (task.n_facts, len(task.operators)) == (int(row["facts"]), int(row["operators"]))
-    assert len(task.operators) >= int(row["fd_operators"])
+    assert (task.n_facts, len(task.operators), task.stats.reachable_operators) == (
+        int(row["facts"]), int(row["operators"]), int(row["relaxed_reachable_operators"]))
     keys = [(o.name, o.args) for o in task.operators]
     assert len(set(keys)) == len(keys)
     assert keys == sorted(keys, key=lambda k: ([s.name for s in dom.schemas].index(k[0]), k[1]))
@@ -52,16 +51,16 @@ def test_ipc_problem_instantiates_with_pinned_counts(ipc_dir, name):
                                                        int(row["relevant_operators"]))
 
 
-def test_reachable_counts_agree_with_fast_downward_where_no_mutex_pruning_applies():
-    """A sanity check of the pinned table: the domains where FD's invariant
-    analysis removes nothing get exactly FD's reachable-operator counts."""
-    same = [n for n, r in COUNTS.items() if r["operators"] == r["fd_operators"]]
-    assert len(same) >= 59
-    for domain in ("logistics00", "satellite", "depot", "blocks", "grid", "gripper"):
-        assert not any(n.startswith(domain + "/") for n in same)  # FD drops mutex operators there
-    for domain in ("miconic", "mprime", "rovers", "visitall-opt11-strips", "termes-opt18-strips"):
-        assert all(COUNTS[n]["operators"] == COUNTS[n]["fd_operators"]
-                   for n in COUNTS if n.startswith(domain + "/"))
+def test_counts_agree_with_fast_downward():
+    """The pinned table against Fast Downward's translator: the same operator
+    count on every problem, and a relevance analysis at least as strong (FD's
+    works per finite-domain variable, ocplan's per fact)."""
+    for name, row in COUNTS.items():
+        assert row["operators"] == row["fd_operators"], name
+        assert int(row["relevant_operators"]) <= int(row["fd_necessary_operators"]), name
+    # mutex pruning matters in some domains (e.g. blocks' (stack a a))
+    assert COUNTS["blocks/p01"]["relaxed_reachable_operators"] == "40"
+    assert COUNTS["blocks/p01"]["operators"] == "32"
 
 
 # Small problems whose state space an exhaustive uniform-cost search covers
