@@ -37,6 +37,7 @@ from ocplan.errors import PDDLSemanticError
 from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
 from ocplan.task.invariants import lifted_candidates, prune_mutex_operators
 from ocplan.task.reachability import LiftedAction, explore
+from ocplan.task.simplify import relevance, restrict_to_reachable
 from ocplan.task.strips import GroundAtom, GroundTask, Operator
 
 # The goal fact of a task whose goal is statically false.  The colon keeps it
@@ -51,7 +52,7 @@ class InstantiationStats:
     facts: int                 # facts in the task
     operators: int             # operators in the task
     reachable_operators: int   # relaxed-reachable, before mutex and relevance pruning
-    mutex_operators: int       # removed because their preconditions are mutex
+    mutex_operators: int       # removed: mutex preconditions, or unreachable after that
     no_effect_operators: int   # removed because they change nothing
     static_atoms: int          # initial atoms of static predicates, compiled away
     seconds: float             # wall time of instantiate()
@@ -118,12 +119,22 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         operators.extend(_ground_operators(action, found, static_preds, reachable_id, cost))
 
     init_ids = {fact_id[a] for a in init_atoms if a in fact_id}
+    goal_ids = {fact_id[a] for a in goal}
+    goal_neg_ids = {fact_id[a] for a in goal_neg}
     reachable = len(operators)
     # An operator without effects never changes a state: no plan needs it.
     operators = [o for o in operators if o.add or o.delete]
     without_effect = reachable - len(operators)
     if prune_mutex:
+        before = len(operators)
         operators = prune_mutex_operators(facts, operators, init_ids, lifted_candidates(lifted))
+        if len(operators) < before:
+            # Removed operators may have been the only way to reach some facts.
+            facts, operators, new_id = restrict_to_reachable(facts, operators, init_ids, goal_ids)
+            if new_id is not None:
+                init_ids = {new_id[i] for i in init_ids if i in new_id}
+                goal_ids = {new_id[i] for i in goal_ids}
+                goal_neg_ids = {new_id[i] for i in goal_neg_ids if i in new_id}
     mutex_pruned = reachable - without_effect - len(operators)
     init_state = 0
     for i in init_ids:
@@ -133,14 +144,12 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         facts=facts,
         operators=tuple(operators),
         init=init_state,
-        goal=tuple(sorted({fact_id[a] for a in goal})),
-        goal_neg=tuple(sorted({fact_id[a] for a in goal_neg})),
+        goal=tuple(sorted(goal_ids)),
+        goal_neg=tuple(sorted(goal_neg_ids)),
         unit_cost=all(o.cost == 1 for o in operators),
         name=problem.name,
     )
     if prune_irrelevant:
-        from ocplan.task.simplify import relevance
-
         task = relevance(task)
     stats = InstantiationStats(
         facts=task.n_facts,

@@ -71,3 +71,50 @@ def relevance(task: GroundTask) -> GroundTask:
         unit_cost=all(o.cost == 1 for o in operators),
         name=task.name,
     )
+
+
+def restrict_to_reachable(facts: tuple, operators: list[Operator], init: set[int],
+                          goal: set[int]) -> tuple[tuple, list[Operator], dict[int, int] | None]:
+    """Relaxed reachability again, on ground operators, after pruning removed
+    some: operators whose preconditions became unreachable go, and so do
+    the facts no longer reachable (except goal facts, which must stay visible).
+
+    Returns (facts, operators, old id -> new id), the mapping None when no
+    fact was removed.  New ids keep the old order, so sorted stays sorted."""
+    waiting = [len(o.pre) for o in operators]
+    users: dict[int, list[int]] = {}
+    for i, o in enumerate(operators):
+        for f in o.pre:
+            users.setdefault(f, []).append(i)
+    reached = set(init)
+    todo = list(init)
+    usable = [i for i, n in enumerate(waiting) if n == 0]
+    while todo or usable:
+        for i in usable:
+            for f in operators[i].add:
+                if f not in reached:
+                    reached.add(f)
+                    todo.append(f)
+        usable = []
+        while todo:
+            f = todo.pop()
+            for i in users.get(f, ()):
+                waiting[i] -= 1
+                if waiting[i] == 0:
+                    usable.append(i)
+    kept_ops = [o for i, o in enumerate(operators) if waiting[i] == 0]
+    keep = reached | goal
+    if len(keep) == len(facts):
+        return facts, kept_ops, None
+    new_id = {old: new for new, old in enumerate(sorted(keep))}
+    out = []
+    for o in kept_ops:
+        # pre and add are reachable; deletes and negative preconditions of
+        # facts that never become true change nothing
+        delete = tuple(new_id[f] for f in o.delete if f in reached)
+        add = tuple(new_id[f] for f in o.add)
+        if add or delete:
+            out.append(Operator(o.name, o.args, tuple(new_id[f] for f in o.pre),
+                                tuple(new_id[f] for f in o.pre_neg if f in reached), add, delete,
+                                o.cost))
+    return tuple(facts[f] for f in sorted(keep)), out, new_id

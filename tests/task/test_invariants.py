@@ -39,7 +39,8 @@ def test_oc_like_prunes_the_face_touching_two_things():
     assert len(full.operators) == 27378
     assert len(pruned.operators) == pruned.stats.operators == 18240
     assert pruned.stats.mutex_operators == 27378 - 18240
-    assert pruned.facts == full.facts
+    # facts only the pruned operators could reach are gone too
+    assert set(pruned.facts) < set(full.facts) and (full.n_facts, pruned.n_facts) == (281, 263)
     kept = {str(o) for o in pruned.operators}
     # ?obj-hand = ?obj-loc needs (oc f b0 air) and (oc f b0 tablel): gone
     assert "(pick bottom b0 tablel bottom top top)" not in kept
@@ -110,3 +111,22 @@ def test_ground_check_rejects_an_unbalanced_operator():
     split = Operator("split", (), (0,), (), (1, 3), (0,))
     facts4 = facts + (("at", "a", "p3"),)
     assert prune_mutex_operators(facts4, [both, split], {0}, [frozenset({("at", (0,))})]) == [both, split]
+
+
+def test_restrict_to_reachable_renumbers_and_keeps_goal_facts():
+    from ocplan.task.simplify import restrict_to_reachable
+    from ocplan.task.strips import Operator
+
+    facts = (("a",), ("b",), ("c",), ("d",))
+    ops = [Operator("ab", (), (0,), (), (1,), (3,)),   # deletes d, never reached
+           Operator("cd", (), (2,), (3,), (3,), ()),   # needs c: unreachable
+           Operator("ba", (), (1,), (2,), (0,), (1,))]  # c never true: pre_neg dropped
+    new_facts, new_ops, new_id = restrict_to_reachable(facts, ops, {0}, {3})
+    assert new_facts == (("a",), ("b",), ("d",))
+    assert new_id == {0: 0, 1: 1, 3: 2}
+    assert [(o.name, o.pre, o.pre_neg, o.add, o.delete) for o in new_ops] == [
+        ("ab", (0,), (), (1,), ()), ("ba", (1,), (), (0,), (1,))]
+    # nothing to remove: the same facts, no mapping
+    same_facts, same_ops, mapping = restrict_to_reachable(facts[:2], ops[:1][:0] + [
+        Operator("ab", (), (0,), (), (1,), ())], {0}, set())
+    assert mapping is None and same_facts == facts[:2] and len(same_ops) == 1
