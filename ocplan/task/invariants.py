@@ -142,9 +142,6 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
             key = (gid, *(args[p] for p in positions))
             entry.append((gid, key_ids.setdefault(key, len(key_ids))))
         keys_of.append(entry)
-    relevant = [i for i, o in enumerate(operators)
-                if any(keys_of[f] for f in o.pre) or any(keys_of[f] for f in o.add)]
-
     alive = [True] * len(groups)
     # The initial state must satisfy each group.
     seen: set[int] = set()
@@ -159,8 +156,7 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
     while changed and any(alive):
         changed = False
         mutex = set()
-        for i in relevant:
-            o = operators[i]
+        for i, o in enumerate(operators):
             keys = [key for f in o.pre for gid, key in keys_of[f] if alive[gid]]
             if len(keys) != len(set(keys)):
                 mutex.add(i)  # never applicable while the live groups hold
@@ -176,18 +172,16 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
 
 def _unbalanced(o: Operator, keys_of: list, alive: list) -> list[int]:
     """The live groups that applying ``o`` may break."""
-    broken = []
-    if not o.add:
-        return broken
+    added = [(gid, key) for f in o.add for gid, key in keys_of[f] if alive[gid]]
+    if not added:
+        return []
     # Keys whose (only) true atom o requires and deletes.
-    delete = set(o.delete)
-    freed = {key for f in o.pre if f in delete for gid, key in keys_of[f]}
-    added = set()
-    for f in o.add:
-        for gid, key in keys_of[f]:
-            if not alive[gid]:
-                continue
-            if key in added or key not in freed:
-                broken.append(gid)
-            added.add(key)
+    delete = o.delete
+    freed = {key for f in o.pre if f in delete for _, key in keys_of[f]}
+    broken = []
+    seen = set()
+    for gid, key in added:
+        if key in seen or key not in freed:
+            broken.append(gid)
+        seen.add(key)
     return broken

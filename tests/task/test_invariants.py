@@ -127,6 +127,6 @@ def test_restrict_to_reachable_renumbers_and_keeps_goal_facts():
     assert [(o.name, o.pre, o.pre_neg, o.add, o.delete) for o in new_ops] == [
         ("ab", (0,), (), (1,), ()), ("ba", (1,), (), (0,), (1,))]
     # nothing to remove: the same facts, no mapping
-    same_facts, same_ops, mapping = restrict_to_reachable(facts[:2], ops[:1][:0] + [
-        Operator("ab", (), (0,), (), (1,), ())], {0}, set())
+    same_facts, same_ops, mapping = restrict_to_reachable(
+        facts[:2], [Operator("ab", (), (0,), (), (1,), ())], {0}, set())
     assert mapping is None and same_facts == facts[:2] and len(same_ops) == 1
