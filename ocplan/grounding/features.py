@@ -31,7 +31,7 @@ FRAMES = ("world", "object")
 # differences are uniform and mostly irrelevant to contact, and a wider range
 # shrinks them so the models generalise over them (tuned on the paper scenes).
 WORLD_RANGES = (1.0, 1.0, 1.0, 8 * math.pi, 8 * math.pi, 8 * math.pi, 0.5, 0.5, 0.5)
-OBJECT_RANGES = WORLD_RANGES
+OBJECT_RANGES = (0.25, 0.25, 0.25, 1000.0, 1000.0, 1000.0, 0.25, 0.25, 0.25)
 
 
 def quaternion_to_matrix(q: Sequence[float]) -> np.ndarray:
@@ -99,6 +99,7 @@ class FeatureMap:
 
     frame: str = "world"
     ranges: tuple[float, ...] = field(default=WORLD_RANGES)
+    squash: bool = False  # tanh on the normalised position difference: far pairs all look alike
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:
@@ -123,11 +124,14 @@ class FeatureMap:
             diff[:, 0:3] = np.einsum("nij,nj->ni", R1t, first[:, 0:3] - second[:, 0:3])
             diff[:, 3:6] = matrix_to_euler(rel)
             diff[:, 6:9] = first[:, 6:9] - np.einsum("nij,nj->ni", np.abs(rel), second[:, 6:9])
-        return diff / np.asarray(self.ranges)[None, :]
+        out = diff / np.asarray(self.ranges)[None, :]
+        if self.squash:
+            out[:, 0:3] = np.tanh(out[:, 0:3])
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {"frame": self.frame, "ranges": list(self.ranges)}
+        return {"frame": self.frame, "ranges": list(self.ranges), "squash": self.squash}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "FeatureMap":
-        return cls(frame=data["frame"], ranges=tuple(data["ranges"]))
+        return cls(frame=data["frame"], ranges=tuple(data["ranges"]), squash=bool(data.get("squash", False)))

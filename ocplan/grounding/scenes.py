@@ -39,8 +39,21 @@ PALM_BOTTOM = HAND_SIZE[2] / 2 - PALM[2]  # z of the palm's underside in the han
 
 
 def _pybullet():
-    import pybullet  # imported here: only the scene generator and the oracle need it
+    """Import pybullet (only the scenes and the oracle need it) without its banner on stdout."""
+    import os
+    import sys
 
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            import pybullet
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
     return pybullet
 
 
@@ -338,17 +351,22 @@ def stacking_scene(
     rng: np.random.Generator,
     blocks: tuple[str, ...] = ("a", "b", "c", "d"),
     p_hand: float = 0.3,
-    vary_table: bool = True,
+    p_vary: float = 0.5,
 ) -> Scene:
-    """Blocks in stacks on the table parts, any face down, settled; optionally a hand."""
+    """Blocks in stacks on the table parts, any face down, settled; optionally a hand.
+
+    With probability ``p_vary`` the table parts and block sizes are random and the
+    stacks off-centre; otherwise the geometry is the stacking generator's (0.05 m
+    cubes at the centre of 0.30 x 0.40 x 0.04 m table parts).
+    """
     while True:
-        scene = _try_stacking_scene(rng, blocks, p_hand, vary_table)
+        scene = _try_stacking_scene(rng, blocks, p_hand, rng.random() < p_vary)
         if scene is not None:
             return scene
 
 
-def _try_stacking_scene(rng, blocks, p_hand, vary_table) -> Scene | None:
-    if vary_table:
+def _try_stacking_scene(rng, blocks, p_hand, vary) -> Scene | None:
+    if vary:
         size = (rng.uniform(0.2, 0.4), rng.uniform(0.3, 0.6), rng.uniform(0.02, 0.1))
         tables = table_parts(size, rng.uniform(0.005, 0.03))
     else:
@@ -358,7 +376,7 @@ def _try_stacking_scene(rng, blocks, p_hand, vary_table) -> Scene | None:
     for name in blocks:
         q = rotations[rng.integers(len(rotations))]
         q = _quat_multiply(quat_from_euler(0, 0, rng.normal(0, 0.05)), q)  # a little yaw noise
-        size = tuple(rng.uniform(0.04, 0.07, size=3))
+        size = tuple(rng.uniform(0.04, 0.07, size=3)) if vary else (0.05, 0.05, 0.05)
         objs.append(SceneObject(name, "block", "box", (0, 0, 0), q, size, False, 0.1))
     order = list(rng.permutation(len(objs)))
     held = None
@@ -372,8 +390,9 @@ def _try_stacking_scene(rng, blocks, p_hand, vary_table) -> Scene | None:
     placed = []
     for part_index, stack in stacks.items():
         part = tables[part_index]
-        x = part.position[0] + rng.uniform(-0.03, 0.03)
-        y = part.position[1] + rng.uniform(-0.05, 0.05)
+        spread = (0.03, 0.05) if vary else (0.005, 0.005)
+        x = part.position[0] + rng.uniform(-spread[0], spread[0])
+        y = part.position[1] + rng.uniform(-spread[1], spread[1])
         surface = 0.0
         for obj in stack:
             jitter = rng.uniform(-0.005, 0.005, size=2)

@@ -1,0 +1,98 @@
+"""Click commands of the symbol grounding, registered by ``ocplan/cli.py``:
+
+* ``experiment_grounding`` -> ``ocplan experiment grounding``
+* ``ground``               -> ``ocplan ground``
+* ``train_grounding``      -> ``ocplan train-grounding``
+
+Each one parses its options and calls a function of this package; errors are
+``ocplan.errors.OcplanError``s, printed by the CLI's entry point.
+"""
+from __future__ import annotations
+
+import sys
+from contextlib import contextmanager
+from typing import Callable, Iterator
+
+import click
+
+
+@contextmanager
+def _progress(total: int, label: str, enabled: bool = True) -> Iterator[Callable[[int], None]]:
+    """A click progress bar on stderr; yields the function that advances it."""
+    if not enabled:
+        yield lambda n: None
+        return
+    with click.progressbar(length=total, label=label, file=sys.stderr, show_eta=True) as bar:
+        yield bar.update
+
+
+@click.command("grounding")
+@click.option("--scenarios", type=click.IntRange(min=2), default=150, show_default=True, help="Number of random scenes.")
+@click.option("--sequences", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Random orders of the scenes, each learned from scratch.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the scenes and the orders.")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Output directory.")
+@click.option("--methods", default="gmm,kde", show_default=True, help="Comma-separated: gmm, kde.")
+@click.option("--no-progress", is_flag=True, help="No progress bar.")
+def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, no_progress: bool) -> None:
+    """The paper's symbol-grounding experiment: online GMM against KDE.
+
+    Writes OUT/curves.csv and OUT/curves.png (performance index, ratio of
+    instructions, ratio of misclassifications, time per scenario; mean and
+    standard deviation over the sequences), OUT/confusion.csv and
+    OUT/confusion.md (batch experiment, 90 % train / 10 % test) and the batch-trained
+    models OUT/models-<method>.json.
+    """
+    from ocplan.grounding.experiment import run_grounding_experiment
+
+    chosen = tuple(m.strip() for m in methods.split(",") if m.strip())
+    total = len(chosen) * sequences * scenarios + 1
+    with _progress(total, "grounding experiment", not no_progress) as advance:
+        result = run_grounding_experiment(scenarios, sequences, seed, out_dir, chosen, progress=advance)
+    click.echo(result.summary())
+
+
+@click.command("train-grounding")
+@click.option("--kind", type=click.Choice(["stacking", "paper"]), default="stacking", show_default=True,
+              help="stacking: blocks with any face down, six face predicates + in (what `ocplan ground` needs); "
+                   "paper: the paper's cup/bottle/block scenes, on/under/in.")
+@click.option("--scenes", type=click.IntRange(min=1), default=200, show_default=True, help="Number of training scenes.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--method", type=click.Choice(["gmm", "kde"]), default="gmm", show_default=True)
+@click.option("--mode", type=click.Choice(["online", "batch"]), default="online", show_default=True,
+              help="online: ask the oracle only when unsure (the paper's loop); batch: learn every label.")
+@click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False), help="Models file to write (JSON).")
+@click.option("--no-progress", is_flag=True, help="No progress bar.")
+def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, out_file: str, no_progress: bool) -> None:
+    """Train predicate models on simulated PyBullet scenes, the geometric oracle as teacher."""
+    from ocplan.grounding.train import train_grounding as train
+
+    with _progress(scenes, "training", not no_progress) as advance:
+        result = train(kind, scenes, seed, method, mode, out_file, progress=advance)
+    click.echo(result.summary())
+
+
+@click.command("ground")
+@click.argument("scene_file", type=click.Path(dir_okay=False))
+@click.option("--models", "models_file", required=True, type=click.Path(dir_okay=False),
+              help="Models file from `ocplan train-grounding` (kind stacking).")
+@click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
+              help="Problem file to write (default: print it).")
+@click.option("--name", default=None, help="Problem name (default: from the scene file name).")
+def ground(scene_file: str, models_file: str, out_file: str | None, name: str | None) -> None:
+    """Write the object-centered (oc domain) planning problem of a scene.
+
+    The initial state comes from the trained models: (oc F x y) for every face
+    of every block and the top of every table part, (in hand ...), (force x F);
+    the goal is the tower a-b-...-tabler, aligned.
+    """
+    from ocplan.grounding.ground import run_ground
+
+    result = run_ground(scene_file, models_file, out_file, name)
+    if out_file is None:
+        click.echo(result.text, nl=False)
+    else:
+        click.echo(f"wrote {out_file}", err=True)
+    if result.state.unsure:
+        click.echo(f"warning: {len(result.state.unsure)} queries were not confident; decided by P+ >= 0.5 "
+                   "(listed in the problem's header)", err=True)
