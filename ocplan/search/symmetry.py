@@ -20,12 +20,13 @@ literal (coloured by predicate and kind), and an edge from a fact to each of
 its arguments, labelled with the argument positions.  Colour refinement
 (1-dimensional Weisfeiler-Leman) first splits the colours as far as counting
 neighbours can; when every object ends up alone in its colour the group is
-trivial and nothing more is done (networkx is not even imported).  Otherwise
-the vertices of the singleton colours are dropped (after refinement, every
-vertex of a colour sees a singleton neighbour the same way, so keeping them
-fixed is automatic) and networkx's VF2 enumerates the colour- and
-label-preserving automorphisms of what is left.  Groups above ``max_group``
-elements are replaced by a subgroup built from the automorphisms found first.
+trivial and nothing more is done.  Otherwise an individualization-refinement
+search (the scheme of nauty and bliss, without their pruning refinements)
+finds generators, each verified on the facts; the group is their closure, cut
+to a subgroup of at most ``max_group`` elements.  Enumerating every
+automorphism with networkx's VF2 (``vf2_automorphisms``) gives the same group
+and is the tests' reference; it was too slow as the detector (seconds on
+visitall's grids and on groups of hundreds of elements).
 """
 from __future__ import annotations
 
@@ -38,9 +39,11 @@ from ocplan.task.strips import GroundTask
 ObjectPerm = tuple[int, ...]   # position i -> index of the image of object i
 
 DEFAULT_MAX_GROUP = 512
-# VF2 recurses once per matched vertex; beyond this many vertices (left after
-# dropping the singleton colours) detection is skipped rather than risked.
-MAX_GRAPH_VERTICES = 20000
+# Detection stops after this many refinements (deterministic) or this long
+# (a safety net) and keeps the subgroup found so far: every generator is
+# verified, so that is still sound.
+MAX_REFINEMENTS = 2000
+DETECTION_SECONDS = 5.0
 
 
 @dataclass(frozen=True)
@@ -188,21 +191,138 @@ def _colour_graph(domain: Domain, problem: Problem):
     return objects, colour_key, adj
 
 
-def _refine(colour_key: list, adj: list[list]) -> list[int]:
-    """Stable colour refinement; colours are ints, deterministic (sorted keys)."""
+def _initial_colours(colour_key: list) -> list[int]:
     keys = sorted(set(colour_key), key=repr)
     rank = {k: i for i, k in enumerate(keys)}
-    colour = [rank[k] for k in colour_key]
-    n_colours = len(keys)
+    return [rank[k] for k in colour_key]
+
+
+def _refine(colour: list[int], adj: list[list]) -> list[int]:
+    """Stable colour refinement of ``colour``.  New colours are the ranks of the
+    sorted signatures, so the result depends on the colours only, never on
+    vertex numbers: isomorphic inputs give matching outputs."""
+    n_colours = len(set(colour))
     while True:
-        sig = [(colour[v], tuple(sorted((lab, colour[u]) for lab, u in adj[v])))
+        sig = [(colour[v], tuple(sorted([(lab, colour[u]) for lab, u in adj[v]])))
                for v in range(len(colour))]
         distinct = sorted(set(sig))
         if len(distinct) == n_colours:
             return colour
-        rank2 = {s: i for i, s in enumerate(distinct)}
-        colour = [rank2[s] for s in sig]
+        rank = {s: i for i, s in enumerate(distinct)}
+        colour = [rank[s] for s in sig]
         n_colours = len(distinct)
+
+
+class _Budget(Exception):
+    pass
+
+
+class _AutomorphismSearch:
+    """Generators of the object automorphisms by individualization-refinement.
+
+    The first path individualizes, cell by cell, the first object of the first
+    non-singleton object cell until the objects are discrete (leaf 0).  Then,
+    from the deepest level up, for each other object ``w`` of that level's cell
+    that the generators found so far cannot map the chosen object to, the
+    subtree with ``w`` individualized is searched for a leaf that matches
+    leaf 0 colour by colour; a match that maps every static fact and goal
+    literal onto one is a generator.  Each generator is verified, so a search
+    cut short by its budget yields a subgroup, never a wrong permutation."""
+
+    def __init__(self, colour0: list[int], adj: list[list], n_objects: int,
+                 facts: list[tuple], max_refinements: int, deadline: float) -> None:
+        self.adj = adj
+        self.n = n_objects
+        self.facts = facts
+        self.fact_set = set(facts)
+        self.refinements = 0
+        self.max_refinements = max_refinements
+        self.deadline = deadline
+        self.base = _refine(colour0, adj)
+
+    def individualize(self, colour: list[int], v: int) -> list[int]:
+        self.refinements += 1
+        if self.refinements > self.max_refinements or time.perf_counter() > self.deadline:
+            raise _Budget
+        new = list(colour)
+        new[v] = max(colour) + 1  # a colour of its own
+        return _refine(new, self.adj)
+
+    def target_cell(self, colour: list[int]) -> list[int] | None:
+        count: dict[int, int] = {}
+        for c in colour[:self.n]:
+            count[c] = count.get(c, 0) + 1
+        cells = [c for c, k in count.items() if k > 1]
+        if not cells:
+            return None
+        c = min(cells)
+        return [v for v in range(self.n) if colour[v] == c]
+
+    def is_automorphism(self, perm: list[int]) -> bool:
+        fact_set = self.fact_set
+        return all((key, tuple([perm[a] for a in args])) in fact_set for key, args in self.facts)
+
+    def matching_leaf(self, colour: list[int], depth: int) -> list[int] | None:
+        """A leaf below ``colour`` that maps leaf 0 to an automorphism, depth
+        first.  A node whose colour histogram differs from the first path's at
+        the same depth is no image of it: its subtree is skipped."""
+        if sorted(colour) != self.shapes[depth]:
+            return None
+        cell = self.target_cell(colour)
+        if cell is None:
+            where = {colour[v]: v for v in range(self.n)}
+            leaf0 = self.leaf0
+            try:
+                perm = [where[leaf0[v]] for v in range(self.n)]
+            except KeyError:
+                return None
+            return perm if self.is_automorphism(perm) else None
+        for x in cell:
+            perm = self.matching_leaf(self.individualize(colour, x), depth + 1)
+            if perm is not None:
+                return perm
+        return None
+
+    def generators(self) -> tuple[list[ObjectPerm], bool]:
+        """(generators, complete): complete is False when the budget ran out."""
+        path = []
+        colour = self.base
+        try:
+            while (cell := self.target_cell(colour)) is not None:
+                path.append((colour, cell, cell[0]))
+                colour = self.individualize(colour, cell[0])
+        except _Budget:
+            return [], False
+        self.leaf0 = colour
+        self.shapes = [sorted(c) for c, _, _ in path] + [sorted(colour)]
+        gens: list[ObjectPerm] = []
+        try:
+            for depth in reversed(range(len(path))):
+                colour, cell, v = path[depth]
+                orbit = _orbit(v, gens)
+                for w in cell:
+                    if w in orbit:
+                        continue
+                    perm = self.matching_leaf(self.individualize(colour, w), depth + 1)
+                    if perm is not None:
+                        gens.append(tuple(perm))
+                        orbit = _orbit(v, gens)
+        except _Budget:
+            return gens, False
+        return gens, True
+
+
+def _orbit(v: int, gens: list[ObjectPerm]) -> set[int]:
+    orbit = {v}
+    frontier = [v]
+    while frontier:
+        x = frontier.pop()
+        for g in gens:
+            y = g[x]
+            if y not in orbit:
+                orbit.add(y)
+                frontier.append(y)
+    return orbit
 
 
 def _compose(a: ObjectPerm, b: ObjectPerm) -> ObjectPerm:
@@ -248,29 +368,70 @@ def _closure_ids(compose, generators: list[int], cap: int) -> list[int] | None:
 
 
 def find_object_symmetries(domain: Domain, problem: Problem,
-                           max_group: int = DEFAULT_MAX_GROUP) -> ObjectSymmetry:
-    """The structural symmetry group of ``problem`` (at most ``max_group`` elements)."""
+                           max_group: int = DEFAULT_MAX_GROUP,
+                           time_budget: float = DETECTION_SECONDS) -> ObjectSymmetry:
+    """The structural symmetry group of ``problem`` (at most ``max_group``
+    elements; a subgroup when it is larger or the search runs out of time)."""
     start = time.perf_counter()
     objects, colour_key, adj = _colour_graph(domain, problem)
     n = len(objects)
     identity = tuple(range(n))
-    colour = _refine(colour_key, adj)
-    count: dict[int, int] = {}
-    for c in colour:
-        count[c] = count.get(c, 0) + 1
 
     def result(elements, full, note):
-        return ObjectSymmetry(objects, tuple(elements), full, time.perf_counter() - start, note)
+        return ObjectSymmetry(objects, tuple(sorted(elements)), full,
+                              time.perf_counter() - start, note)
 
-    if all(count[colour[v]] == 1 for v in range(n)):
+    colour0 = _initial_colours(colour_key)
+    search = _AutomorphismSearch(colour0, adj, n, _fact_tuples(colour0, adj, n),
+                                 MAX_REFINEMENTS, start + time_budget)
+    if search.target_cell(search.base) is None:
         return result([identity], True, "colour refinement separates every object")
-    keep = [v for v in range(len(colour)) if count[colour[v]] > 1]
-    if len(keep) > MAX_GRAPH_VERTICES:
-        return result([identity], False, f"graph too large ({len(keep)} vertices)")
+    gens, complete = search.generators()
+    note = f"{len(gens)} generators" + ("" if complete else " (search budget ran out)")
+    group = _closure(gens, identity, max_group)
+    if group is not None:
+        return result(group, complete, note)
+    # Too large: the largest subgroup we can grow from the generators in order.
+    group, kept = {identity}, []
+    for p in gens:
+        if p in group:
+            continue
+        bigger = _closure(kept + [p], identity, max_group)
+        if bigger is not None:
+            kept.append(p)
+            group = bigger
+    return result(group, False, note + f"; more than {max_group} elements, "
+                                       f"subgroup of {len(group)}")
 
+
+def _fact_tuples(colour0: list[int], adj: list[list], n: int) -> list[tuple]:
+    """Each fact vertex as (initial colour, argument objects by position)."""
+    out = []
+    for v in range(n, len(adj)):
+        args: dict[int, int] = {}
+        for label, obj in adj[v]:
+            for pos in label:
+                args[pos] = obj
+        out.append((colour0[v], tuple(args[i] for i in range(len(args)))))
+    return out
+
+
+def vf2_automorphisms(domain: Domain, problem: Problem, limit: int) -> list[ObjectPerm] | None:
+    """Every object automorphism by networkx's VF2 on the refined graph (the
+    reference the individualization-refinement search is tested against);
+    None when there are more than ``limit``."""
     import networkx as nx
     from networkx.algorithms.isomorphism import GraphMatcher
 
+    objects, colour_key, adj = _colour_graph(domain, problem)
+    n = len(objects)
+    colour = _refine(_initial_colours(colour_key), adj)
+    count: dict[int, int] = {}
+    for c in colour:
+        count[c] = count.get(c, 0) + 1
+    # After refinement every vertex of a colour sees a singleton neighbour the
+    # same way, so singleton colours can be left out of the matching.
+    keep = [v for v in range(len(colour)) if count[colour[v]] > 1]
     kept = set(keep)
     graph = nx.Graph()
     for v in keep:
@@ -283,27 +444,14 @@ def find_object_symmetries(domain: Domain, problem: Problem,
                            edge_match=lambda a, b: a["p"] == b["p"])
     found: list[ObjectPerm] = []
     for iso in matcher.isomorphisms_iter():
-        perm = list(identity)
+        perm = list(range(n))
         for v, w in iso.items():
             if v < n:
                 perm[v] = w
         found.append(tuple(perm))
-        if len(found) > max_group:
-            break
-    if len(found) <= max_group:
-        return result(sorted(found), True, f"{len(found)} automorphisms")
-    # Too many: keep the largest subgroup we can grow from the first ones found.
-    group = {identity}
-    generators: list[ObjectPerm] = []
-    for p in found:
-        if p in group:
-            continue
-        bigger = _closure(generators + [p], identity, max_group)
-        if bigger is not None:
-            generators.append(p)
-            group = bigger
-    return result(sorted(group), False,
-                  f"more than {max_group} automorphisms; subgroup of {len(group)}")
+        if len(found) > limit:
+            return None
+    return sorted(found)
 
 
 # --------------------------------------------------------------------------- the ground group

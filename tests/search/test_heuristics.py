@@ -123,3 +123,41 @@ def test_decoder_matches_bits(n):
         s = rng.getrandbits(n)
         assert decode(s) == bits(s)
     assert decode(0) == []
+
+
+def test_bitmask_hmax_equals_dijkstra_hmax_on_unit_costs():
+    from ocplan.search.heuristics.relaxation import RelaxedTask, _hmax_function
+
+    for seed in range(30):
+        task = random_task(seed, n_facts=8, n_ops=16)
+        masks = HMaxHeuristic(task)
+        dijkstra = _hmax_function(RelaxedTask(task))
+        for s in reachable_states(task):
+            assert masks(s) == dijkstra(s)
+
+
+@pytest.mark.parametrize("variant", HFFHeuristic.VARIANTS)
+def test_hff_variants_give_valid_relaxed_plans(variant):
+    """Every variant's relaxed plan, applied in the relaxation from the state in
+    some order, reaches the goal; preferred operators are applicable."""
+    for seed in range(30):
+        task = random_task(seed, n_facts=8, n_ops=16)
+        hff = HFFHeuristic(task, variant)
+        for s in reachable_states(task):
+            h, plan = hff.plan_function(s)
+            if h == math.inf:
+                continue
+            assert h == len(plan) == len(set(plan))
+            reached, todo = s, set(plan)
+            progress = True
+            while todo and progress:
+                progress = False
+                for o in sorted(todo):
+                    if (reached & task.pre_mask[o]) == task.pre_mask[o]:
+                        reached |= task.add_mask[o]
+                        todo.discard(o)
+                        progress = True
+            assert not todo and (reached & task.goal_mask) == task.goal_mask
+            _, preferred = hff.preferred_function(s)
+            assert set(preferred) <= set(plan)
+            assert all((s & task.pre_mask[o]) == task.pre_mask[o] for o in preferred)

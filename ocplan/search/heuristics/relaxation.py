@@ -10,8 +10,9 @@ Per task we build, once: ``pre_of[f]`` (operators with f as a precondition),
 preconditions.  Per call: one copy of the counter list and of the distance
 list, then a generalised Dijkstra (a heap of ``cost << shift | fact`` ints, so
 the heap compares plain ints, not tuples), stopped as soon as every goal is
-reached.  Unit-cost tasks get a layered breadth-first variant of hmax and hFF
-without a heap.
+reached.  Unit-cost tasks get layered variants of hmax and hFF that need no
+heap: relaxed planning graph layers as bitmasks, one call of a compiled
+decision tree (``relaxed_step_function``) per layer.
 
 The functions below take their tables as default arguments: inside the call
 they are local variables (LOAD_FAST), which is the cheapest lookup CPython has.
@@ -156,49 +157,6 @@ def _hmax_function(rt: RelaxedTask):
         return max([dist[g] for g in goals])
 
     return hmax
-
-
-def _hmax_unit_function(rt: RelaxedTask):
-    """hmax for unit costs: the layer of the relaxed planning graph where the
-    last goal appears, computed layer by layer without a heap."""
-    n_goals = len(rt.goals)
-
-    def hmax_unit(state, decode=rt.decode, reached0=[False] * rt.n_facts,
-                  pre_count=rt.pre_count, pre_of=rt.pre_of, adds=rt.adds,
-                  no_pre=rt.no_pre, is_goal=rt.is_goal, n_goals=n_goals):
-        layer = decode(state)
-        reached = reached0[:]
-        todo = n_goals
-        for f in layer:
-            reached[f] = True
-            todo -= is_goal[f]
-        if todo <= 0:
-            return 0
-        left = pre_count[:]
-        ready = list(no_pre)
-        d = 0
-        while True:
-            for f in layer:
-                for o in pre_of[f]:
-                    n = left[o] - 1
-                    left[o] = n
-                    if not n:
-                        ready.append(o)
-            if not ready:
-                return INF
-            d += 1
-            layer = []
-            for o in ready:
-                for a in adds[o]:
-                    if not reached[a]:
-                        reached[a] = True
-                        layer.append(a)
-                        todo -= is_goal[a]
-            if todo <= 0:
-                return d
-            ready = []
-
-    return hmax_unit
 
 
 class HMaxHeuristic(Heuristic):
