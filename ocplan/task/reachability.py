@@ -360,7 +360,7 @@ def explore(actions: list[LiftedAction], init: Iterable[tuple], static_preds: fr
 
     for ai, action in enumerate(actions):
         planner = _Planner(action, store, complete_preds, static_init)
-        emit = _make_emitter(action, found[ai], reached, queue, store)
+        emit = _make_emitter(action, found[ai], reached, queue)
         fluent_positions = [i for i, (pred, _) in enumerate(action.pos) if pred not in complete_preds]
         if not fluent_positions:
             start_plans.append((action, planner.plan(None), emit))
@@ -398,8 +398,8 @@ def explore(actions: list[LiftedAction], init: Iterable[tuple], static_preds: fr
     return Reachability(reached, found)
 
 
-def _make_emitter(action: LiftedAction, found: set, reached: set, queue: list,
-                  store: _AtomStore) -> Callable[[list], None]:
+def _make_emitter(action: LiftedAction, found: set, reached: set,
+                  queue: list) -> Callable[[list], None]:
     """The callback for a complete binding: record the ground action once and
     queue its new add effects."""
     n = action.n_params
