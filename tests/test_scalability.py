@@ -105,3 +105,15 @@ def test_summary_pairs_the_encodings():
     assert s["encodings"]["oc"]["solved"] == 1 and s["encodings"]["hybrid"]["solved"] == 2
     assert s["paired"] == {"instances": 1, "oc_faster": 1, "median_time_ratio_oc_over_hybrid": 0.5,
                            "oc_shorter_plan": 1, "hybrid_shorter_plan": 0}
+
+
+def test_a_plan_left_by_an_interrupted_run_is_not_overwritten(tmp_path):
+    plan = tmp_path / "plans" / "oc" / "stacking-b2-s0.plan"
+    plan.parent.mkdir(parents=True)
+    plan.write_text("; mine\n")
+    with pytest.raises(InputError, match="not overwritten"):
+        scalability.run_scalability(1, 2, seed=0, out_dir=tmp_path, jobs=1, progress_stream=io.StringIO())
+    assert plan.read_text() == "; mine\n"
+    scalability.run_scalability(1, 2, seed=0, out_dir=tmp_path, jobs=1, plot=False, force=True,
+                                progress_stream=io.StringIO())
+    assert plan.read_text().startswith("; domain:")

@@ -151,10 +151,14 @@ def _prepare(out: Path, instances: int, blocks: int, seed: int, force: bool) -> 
     """Write every instance's problems (and scene) under OUT/problems/."""
     if out.exists() and not out.is_dir():
         raise InputError("--out must be a directory, but a file of that name exists", source=str(out))
-    results = out / "results.csv"
-    if results.exists() and not force:
-        raise InputError("holds the results of an earlier run; not overwritten (use --force or another --out)",
-                         source=str(results))
+    if not force:
+        earlier = [out / name for name in ("results.csv", "summary.md", "time-vs-length.png")]
+        earlier += [out / "plans" / enc / f"{generate.instance_name(blocks, seed + i)}.plan"
+                    for i in range(instances) for enc in generate.ENCODINGS]
+        for path in earlier:
+            if path.exists():
+                raise InputError("holds the results of an earlier run; not overwritten "
+                                 "(use --force or another --out)", source=str(path))
     made = []
     for i in range(instances):
         s = seed + i
