@@ -1,0 +1,216 @@
+"""Structural symmetry detection and orbit A* (ocplan.search.symmetry, .orbit)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ocplan.api import load
+from ocplan.pddl.ast import Not, literals
+from ocplan.search import Status, solve_task
+from ocplan.search.space import check_plan
+from ocplan.search.symmetry import (
+    _static_predicates, find_object_symmetries, ground_symmetry, symmetric_instantiate,
+    vf2_automorphisms,
+)
+from ocplan.task.instantiate import instantiate
+from ocplan.validate.symbolic import validate_symbolic
+
+ROOT = Path(__file__).resolve().parents[2]
+IPC = Path("/work/shared/benchmarks/ipc")
+
+
+def problem(path: str):
+    p = Path(path)
+    if not p.is_absolute():
+        p = ROOT / p if (ROOT / p).exists() else IPC / p
+    if not p.exists():
+        pytest.skip(f"{p} not available")
+    dom, prob, _, _ = load(None, p)
+    return dom, prob
+
+
+def preserved(dom, prob, group) -> bool:
+    """Every element maps the static initial atoms and the goal literals onto themselves."""
+    static, _ = _static_predicates(dom)
+    statics = {(a.predicate, tuple(t.name for t in a.args)) for a in prob.init
+               if a.predicate in static}
+    goal = set()
+    for lit in literals(prob.goal):
+        neg = isinstance(lit, Not)
+        atom = lit.atom if neg else lit
+        goal.add((neg, atom.predicate, tuple(t.name for t in atom.args)))
+    for k in range(group.size):
+        m = group.mapping(k)
+        if {(p, tuple(m.get(x, x) for x in args)) for p, args in statics} != statics:
+            return False
+        if {(n, p, tuple(m.get(x, x) for x in args)) for n, p, args in goal} != goal:
+            return False
+    return True
+
+
+def test_oc_paper16_group_is_dihedral_sides_times_table_swap():
+    dom, prob = problem("domains/oc/paper-16.pddl")
+    group = find_object_symmetries(dom, prob)
+    assert group.size == 16 and group.full_group
+    assert preserved(dom, prob, group)
+    moved = set()
+    for k in range(group.size):
+        moved |= set(group.mapping(k))
+    # the sides and the two free table parts move; blocks, on/under, air, hand never
+    assert moved == {"left", "right", "front", "back", "tablel", "tablem"}
+    assert {"tablel": "tablem", "tablem": "tablel"} in [group.mapping(k) for k in range(16)]
+    # a rotation of the four sides preserves isopposite
+    assert {"left": "front", "front": "right", "right": "back", "back": "left"} in \
+        [group.mapping(k) for k in range(16)]
+
+
+def test_hybrid_paper16_group():
+    dom, prob = problem("domains/hybrid/paper-16.pddl")
+    group = find_object_symmetries(dom, prob)
+    assert group.size == 4 and preserved(dom, prob, group)
+    swap = {"left": "right", "right": "left", "ocleft": "ocright", "ocright": "ocleft",
+            "horizleft": "horizright", "horizright": "horizleft"}
+    assert swap in [group.mapping(k) for k in range(4)]
+
+
+@pytest.mark.parametrize("path", ["domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl",
+                                  "gripper/p01.pddl", "logistics00/p01.pddl", "depot/p01.pddl",
+                                  "storage/p02.pddl", "satellite/p01.pddl", "blocks/p02.pddl"])
+def test_search_finds_the_same_group_as_vf2_enumeration(path):
+    dom, prob = problem(path)
+    group = find_object_symmetries(dom, prob)
+    reference = vf2_automorphisms(dom, prob, limit=1000)
+    assert reference is not None and group.full_group
+    assert list(group.elements) == reference
+    assert preserved(dom, prob, group)
+
+
+def test_capped_group_is_a_closed_subgroup():
+    dom, prob = problem("gripper/p02.pddl")  # 6 balls, 2 grippers: 1440 elements
+    group = find_object_symmetries(dom, prob, max_group=50)
+    assert 1 < group.size <= 50 and not group.full_group
+    elements = set(group.elements)
+    for a in group.elements:
+        for b in group.elements:
+            assert tuple(a[j] for j in b) in elements
+    assert preserved(dom, prob, group)
+
+
+def test_trivial_group_without_symmetry():
+    dom, prob = problem("blocks/p01.pddl")
+    task = symmetric_instantiate(dom, prob)
+    assert task.symmetry is None and task.symmetry_info["symmetry_group"] == 1
+
+
+def test_ground_group_maps_operator_structure():
+    dom, prob = problem("domains/oc/paper-16.pddl")
+    task = instantiate(dom, prob)
+    group = find_object_symmetries(dom, prob)
+    assert ground_symmetry(task, group, verify=True) is not None
+
+
+_COSTS: dict = {}
+
+
+def optimal_cost(dom, prob) -> int:
+    """The optimal cost by plain uniform-cost search (cached per problem)."""
+    key = (dom.name, prob.name, len(prob.init))
+    if key not in _COSTS:
+        r = solve_task(instantiate(dom, prob), search="ucs")
+        assert r.status is Status.SOLVED_OPTIMALLY
+        _COSTS[key] = r.plan.cost
+    return _COSTS[key]
+
+
+def orbit_solve(dom, prob, heuristic="blind", **kw):
+    task = symmetric_instantiate(dom, prob, **kw)
+    r = solve_task(task, search="astar", heuristic=heuristic)
+    return task, r
+
+
+def assert_valid(dom, prob, task, r):
+    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
+    ids = [ops[(s.action, s.args)] for s in r.plan.steps]
+    assert check_plan(task, ids)
+    assert validate_symbolic(dom, prob, list(r.plan.steps)).valid
+
+
+@pytest.mark.parametrize("path,reinstantiated", [
+    ("gripper/p01.pddl", False), ("logistics00/p01.pddl", True), ("depot/p01.pddl", True),
+    ("storage/p02.pddl", False), ("blocks/p01.pddl", None), ("zenotravel/p02.pddl", False),
+])
+@pytest.mark.parametrize("heuristic", ["blind", "lmcut"])
+def test_orbit_astar_is_optimal_and_its_plans_valid(path, reinstantiated, heuristic):
+    dom, prob = problem(path)
+    task, r = orbit_solve(dom, prob, heuristic)
+    assert task.symmetry_info.get("symmetry_reinstantiated") is reinstantiated
+    assert r.status is Status.SOLVED_OPTIMALLY
+    assert r.plan.cost == optimal_cost(dom, prob)
+    assert_valid(dom, prob, task, r)
+
+
+def test_orbit_astar_with_a_small_subgroup_is_still_optimal():
+    dom, prob = problem("gripper/p01.pddl")
+    task, r = orbit_solve(dom, prob, max_group=3)
+    assert 1 < task.symmetry.size <= 3
+    assert r.plan.cost == optimal_cost(dom, prob)
+    assert_valid(dom, prob, task, r)
+
+
+def test_orbit_reduction_expands_fewer_states():
+    dom, prob = problem("gripper/p01.pddl")
+    _, orbit = orbit_solve(dom, prob)
+    plain = solve_task(instantiate(dom, prob), search="astar", heuristic="blind")
+    assert orbit.stats.expanded * 3 < plain.stats.expanded
+
+
+def test_generated_stacking_instances(tmp_path):
+    from ocplan.generate import generate_stacking
+
+    for seed in (1, 2):
+        generate_stacking(2, seed, "both", tmp_path)
+    for pddl in sorted(tmp_path.glob("*/stacking-*.pddl")):
+        dom, prob, _, _ = load(pddl.parent / "domain.pddl", pddl)
+        task, r = orbit_solve(dom, prob)
+        assert task.symmetry is not None  # at least the free table parts swap
+        assert r.status is Status.SOLVED_OPTIMALLY
+        assert r.plan.cost == optimal_cost(dom, prob)
+        assert_valid(dom, prob, task, r)
+
+
+def test_hybrid_paper16_proves_16_steps():
+    dom, prob = problem("domains/hybrid/paper-16.pddl")
+    task, r = orbit_solve(dom, prob)
+    assert r.status is Status.SOLVED_OPTIMALLY and len(r.plan) == 16
+    assert r.stats.extra["symmetry_group"] == 4
+    assert_valid(dom, prob, task, r)
+
+
+def test_deterministic():
+    dom, prob = problem("gripper/p01.pddl")
+    runs = [orbit_solve(dom, prob)[1] for _ in range(2)]
+    assert runs[0].plan == runs[1].plan
+    assert runs[0].stats.expanded == runs[1].stats.expanded
+    code = ("from ocplan.api import load;"
+            "from ocplan.search.symmetry import symmetric_instantiate;"
+            "from ocplan.search import solve_task;"
+            f"d,p,_,_=load(None,{str(IPC / 'gripper/p01.pddl')!r});"
+            "r=solve_task(symmetric_instantiate(d,p),search='astar',heuristic='blind');"
+            "print(r.stats.expanded,[str(s) for s in r.plan])")
+    outs = {subprocess.run([sys.executable, "-c", code], env={"PYTHONHASHSEED": seed},
+                           capture_output=True, text=True, check=True).stdout
+            for seed in ("1", "2")}
+    assert len(outs) == 1
+
+
+def test_plain_solve_does_not_import_networkx():
+    problem("gripper/p01.pddl")
+    code = ("import sys; from ocplan.api import solve;"
+            f"solve({str(IPC / 'gripper/p01.pddl')!r});"
+            "print('networkx' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "False"
