@@ -206,7 +206,7 @@ def run_grounding_experiment(
         for k, order in enumerate(orders):
             grounder = _grounder(method, settings)
             for t, index in enumerate(order):
-                r = grounder.observe(scenes[index], teacher)
+                r = grounder.observe(scenes[index], teacher, truth=teacher)
                 perf[k, t], instr[k, t] = r.performance_index, r.instruction_ratio
                 mis[k, t], secs[k, t] = r.misclassification_ratio, r.seconds
                 if progress:

@@ -177,10 +177,11 @@ class SymbolGrounder:
     def observe(self, scene: Scene, teacher: Teacher, truth: Teacher | None = None, learn: bool = True) -> ObserveResult:
         """Ground one scene the paper's way: infer when confident, else ask and learn.
 
-        ``truth`` (default: the teacher) scores the inferences.  ``seconds`` is the
-        time spent in the models (features, estimates, updates), not in the teacher.
+        The teacher is called only for instructions.  ``truth``, when given, scores
+        the inferences (misclassifications, confusion counts); without it they are
+        not scored.  ``seconds`` is the time spent in the models (features,
+        estimates, updates), not in the teacher.
         """
-        truth = truth or teacher
         result = ObserveResult()
         start = time.perf_counter()
         queries = self.queries(scene)
@@ -198,6 +199,8 @@ class SymbolGrounder:
                     stats["asked"] += 1
                     asked_rows.append(i)
                     asked_labels.append(bool(teacher(scene, *atom)))
+                    continue
+                if truth is None:
                     continue
                 actual = bool(truth(scene, *atom))
                 predicted = decision[i] == TRUE

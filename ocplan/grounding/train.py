@@ -101,7 +101,7 @@ def train_grounding(
     queries = instructions = wrong = 0
     for scene in scene_stream(kind, seed, scenes):
         if mode == "online":
-            r = grounder.observe(scene, oracle)
+            r = grounder.observe(scene, oracle, truth=oracle)
             queries += r.evaluated
             instructions += r.instructions
             wrong += r.misclassified

@@ -1,0 +1,77 @@
+"""The reduced grounding experiment, end to end (the paper's protocol at 30 scenarios)."""
+import csv
+import time
+
+import pytest
+from click.testing import CliRunner
+
+from ocplan.errors import InputError
+from ocplan.grounding.commands import experiment_grounding
+from ocplan.grounding.experiment import CURVE_FIELDS, run_grounding_experiment
+
+pytestmark = pytest.mark.physics
+
+
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("exp")
+    t0 = time.perf_counter()
+    result = CliRunner().invoke(
+        experiment_grounding, ["--scenarios", "30", "--sequences", "2", "--seed", "1", "--out", str(out), "--no-progress"]
+    )
+    return out, result, time.perf_counter() - t0
+
+
+def test_reduced_run_finishes_within_a_minute_and_writes_every_file(reduced):
+    out, result, seconds = reduced
+    assert result.exit_code == 0, result.output
+    assert seconds < 60
+    for name in ("curves.csv", "curves.png", "confusion.csv", "confusion.md", "models-gmm.json", "models-kde.json"):
+        assert (out / name).stat().st_size > 0
+    assert "GMM: performance index" in result.output
+
+
+def test_curves_have_one_row_per_method_and_scenario(reduced):
+    out, _, _ = reduced
+    rows = list(csv.DictReader((out / "curves.csv").open()))
+    assert tuple(rows[0]) == CURVE_FIELDS
+    assert len(rows) == 2 * 30
+    gmm = [r for r in rows if r["method"] == "gmm"]
+    kde = [r for r in rows if r["method"] == "kde"]
+    # learning: the first scenario is all instructions, later ones far fewer
+    assert float(gmm[0]["instructions_mean"]) == 1.0
+    first = sum(float(r["instructions_mean"]) for r in gmm[:5]) / 5
+    last = sum(float(r["instructions_mean"]) for r in gmm[-5:]) / 5
+    assert last < first - 0.3
+    # the GMM ends better than the KDE (the paper's finding)
+    perf = lambda rs: sum(float(r["performance_mean"]) for r in rs[-10:]) / 10
+    assert perf(gmm) > perf(kde)
+    for r in rows:
+        assert 0.0 <= float(r["performance_mean"]) <= 1.0
+        assert float(r["time_mean_s"]) > 0.0
+
+
+def test_confusion_table_counts_every_test_sample(reduced):
+    out, _, _ = reduced
+    rows = list(csv.DictReader((out / "confusion.csv").open()))
+    assert {(r["predicate"], r["method"]) for r in rows} == {(p, m) for p in ("on", "under") for m in ("gmm", "kde")}
+    totals = {}
+    for r in rows:
+        n = int(r["predicted_true"]) + int(r["predicted_false"]) + int(r["unclassified"])
+        totals.setdefault((r["predicate"], r["method"]), 0)
+        totals[(r["predicate"], r["method"])] += n
+    # 30 scenes x 42 ordered pairs, 10 % held out, the same split for both methods
+    assert set(totals.values()) == {126}
+    md = (out / "confusion.md").read_text()
+    assert "Unclassified" in md and "**Performance**" in md
+
+
+def test_bad_arguments_are_input_errors(tmp_path):
+    with pytest.raises(InputError):
+        run_grounding_experiment(1, 1, out=tmp_path)
+    with pytest.raises(InputError, match="unknown method"):
+        run_grounding_experiment(5, 1, methods=("svm",), out=tmp_path)
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(InputError, match="not a directory"):
+        run_grounding_experiment(5, 1, out=f)
