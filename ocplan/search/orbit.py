@@ -6,14 +6,15 @@ the fact ids and of the operator ids.  Symmetric states have the same goal
 distance, so A* that keeps one state per orbit, with an admissible heuristic,
 still proves optimality.
 
-Each stored state carries all its images side by side in one wide int
-(image ``k`` in bytes ``k*nb .. (k+1)*nb``).  The images of a child follow
-from the parent's with two int operations, because
+Each open state carries all its images side by side in one wide int (image
+``k`` in bytes ``k*nb .. (k+1)*nb``).  The images of a child follow from the
+parent's with two int operations, because
 ``sigma_k(apply(s, o)) = apply(sigma_k(s), sigma_k(o))``: the wide masks of
-every operator (``sigma_k(o)``'s masks side by side) are built once.  An orbit
-is registered under the bytes of the first member generated; a child is a
-duplicate when any of its images is a registered key, which is found by one
-C-level scan of its image slices, no canonical form needed.
+every operator (``sigma_k(o)``'s masks side by side) are built once.  The
+index maps every image of every stored state to the state's id, so a child is
+looked up as it is, in one dict probe, and only a new child's images are
+computed.  The index holds as many entries as the stored orbits have real
+states: no more than plain A* would store to explore them.
 
 The plan is rebuilt from the real initial state, step by step: from the real
 state, the first applicable operator of the right cost whose result lies in the
@@ -34,8 +35,8 @@ from ocplan.search.successors import SuccessorGenerator
 from ocplan.search.symmetry import TaskSymmetry
 from ocplan.task.strips import GroundTask
 
-# A stored state holds group-size * fact-bytes bytes of images; larger groups
-# are cut down to a subgroup that fits.
+# An open state holds group-size * fact-bytes bytes of images, and every
+# operator two masks that wide; larger groups are cut down to a subgroup.
 MAX_IMAGE_BYTES = 4096
 
 
@@ -62,13 +63,6 @@ class _WideLayout:
         sym = self._sym
         return sum(sym.apply_to_state(i, state) << sh for i, sh in enumerate(self._shifts))
 
-    def images(self, wide: int) -> set[bytes]:
-        b = wide.to_bytes(self.total_bytes, "little")
-        return {b[sl] for sl in self.slices}
-
-    def key(self, state: int) -> bytes:
-        return state.to_bytes(self.nbytes, "little")
-
 
 def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                        successors: SuccessorGenerator | None = None) -> SearchResult:
@@ -92,12 +86,18 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     gm, gn = task.goal_mask, task.goal_neg_mask
     optimal = Status.SOLVED_OPTIMALLY if heuristic.admissible else Status.SOLVED
 
-    wide = [layout.widen(task.init)]     # per state id: all images of its stored member
-    index = {layout.key(task.init): 0}  # first member's bytes -> state id
+    keep = [~d for d in task.del_mask]
+    adds = task.add_mask
+    from_bytes = int.from_bytes
+    little = repeat("little")
+    # index: every image of every stored state -> its id, so a child is looked
+    # up as it is, in one probe.  Its size is the number of real states the
+    # stored orbits cover: no more than plain A* would store for them.
+    wide: list[int | None] = [layout.widen(task.init)]  # all images; None once expanded
+    b = wide[0].to_bytes(WIDE_BYTES, "little")
+    index = dict(zip(map(from_bytes, map(b.__getitem__, SLICES), little), repeat(0)))
     g, parent, via = [0], [-1], [-1]
     index_get = index.get
-    missing = repeat(-1)
-    found = (-1).__lt__
     h0 = h(task.init)
     hv = [h0]
     closed = bytearray(1)
@@ -106,9 +106,9 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     info["symmetry_group"] = sym.size
 
     def done(status: Status, sid: int | None) -> SearchResult:
-        ops = None if sid is None else _real_plan(task, succ, layout, wide, parent, via, sid)
-        return finish(task, budget, status, ops, expanded, generated, evaluated, len(wide),
-                      reopened, dead_ends=dead, initial_h=h0, **info)
+        ops = None if sid is None else _real_plan(task, succ, index, parent, via, sid)
+        return finish(task, budget, status, ops, expanded, generated, evaluated, len(g),
+                      reopened, dead_ends=dead, initial_h=h0, real_states=len(index), **info)
 
     if h0 == INF:
         return done(exhausted_status(0 if safe else 1), None)
@@ -128,24 +128,26 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         if closed[sid]:
             reopened += 1
         closed[sid] = 1
+        wide[sid] = None  # a reopened state gets its images back from the new parent
         expanded += 1
         if not expanded & CHECK_MASK:
-            limit = check(expanded, generated, evaluated, len(wide))
+            limit = check(expanded, generated, evaluated, len(g))
             if limit is not None:
                 return done(limit, None)
         ops = succ(s)
         generated += len(ops)
         for o in ops:
-            wt = (w & KEEP[o]) | ADD[o]
-            b = wt.to_bytes(WIDE_BYTES, "little")
-            tid = next(filter(found, map(index_get, map(b.__getitem__, SLICES), missing)), -1)
+            t = (s & keep[o]) | adds[o]
+            tid = index_get(t)
             ng = gs + cost[o]
-            if tid < 0:
-                t = wt & LOW
+            if tid is None:
+                wt = (w & KEEP[o]) | ADD[o]
+                b = wt.to_bytes(WIDE_BYTES, "little")
+                tid = len(g)
+                index.update(zip(map(from_bytes, map(b.__getitem__, SLICES), little),
+                                 repeat(tid)))
                 ht = h(t)
                 evaluated += 1
-                tid = len(wide)
-                index[b[SLICES[0]]] = tid
                 wide.append(wt)
                 g.append(ng)
                 parent.append(sid)
@@ -163,16 +165,17 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                 g[tid] = ng
                 parent[tid] = sid
                 via[tid] = o
-                wide[tid] = wt  # keep member(tid) = apply(member(parent), via)
+                wide[tid] = (w & KEEP[o]) | ADD[o]  # images of the member just reached
                 heappush(open_list, ((ng + ht) << F_SHIFT) | (ht << SID_BITS) | tid)
     return done(exhausted_status(0 if safe else dead), None)
 
 
-def _real_plan(task: GroundTask, succ, layout: _WideLayout, wide: list[int], parent: list[int],
+def _real_plan(task: GroundTask, succ, index: dict[int, int], parent: list[int],
                via: list[int], sid: int) -> list[int]:
     """A real plan along the stored path to ``sid``: from the real state, take the
     first applicable operator of the stored step's cost that lands in the next
-    stored state's orbit (one exists: the stored step's image)."""
+    stored state's orbit (one exists: the stored step's image).  ``index`` maps
+    every image of a stored state to its id."""
     path = [sid]
     while parent[path[-1]] >= 0:
         path.append(parent[path[-1]])
@@ -180,10 +183,9 @@ def _real_plan(task: GroundTask, succ, layout: _WideLayout, wide: list[int], par
     real = task.init
     plan: list[int] = []
     for nxt in path[1:]:
-        orbit = layout.images(wide[nxt])
         want = task.cost[via[nxt]]
         for o in succ(real):
-            if task.cost[o] == want and layout.key(task.apply(real, o)) in orbit:
+            if task.cost[o] == want and index.get(task.apply(real, o)) == nxt:
                 break
         else:
             raise RuntimeError(f"orbit search: no real step {len(plan) + 1} into the stored orbit")
