@@ -17,7 +17,6 @@ from __future__ import annotations
 import itertools
 import math
 import random
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -25,7 +24,7 @@ from typing import Iterable, Mapping
 import click
 
 from ocplan.errors import InputError
-from ocplan.scene import Scene, SceneObject, save_scene
+from ocplan.scene import Scene, SceneObject
 
 Vector = tuple[int, int, int]
 Rotation = tuple[Vector, Vector, Vector]  # rows of the world-from-object matrix
