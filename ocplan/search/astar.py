@@ -10,7 +10,6 @@ the plan is optimal, even if the heuristic is inconsistent (states reopen).
 """
 from __future__ import annotations
 
-from fractions import Fraction
 from heapq import heappop, heappush
 
 from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
@@ -27,8 +26,13 @@ SID_MASK = (1 << SID_BITS) - 1
 
 
 def weight_fraction(weight: float) -> tuple[int, int]:
-    w = Fraction(weight).limit_denominator(1000)
-    return w.numerator, w.denominator
+    """``weight`` as num/den with den <= 1000 (exact for 1, 1.5, 2.25, ...).
+    Not via ``fractions``: that module imports ``decimal`` (8 ms at start-up)."""
+    for den in range(1, 1001):
+        num = round(weight * den)
+        if abs(num - weight * den) < 1e-9 * den:
+            return num, den
+    return round(weight * 1000), 1000
 
 
 def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight: float = 1.0,

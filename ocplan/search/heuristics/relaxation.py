@@ -357,8 +357,8 @@ def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
     achievers = [tuple(sorted(x, key=lambda o: (rt.pre_count[o], o))) for x in add_of]
 
     def hff_masks(state, step=relaxed_step_function(task, rt), gm=task.goal_mask,
-                  achievers=achievers, pre_mask=rt.pre_mask, add_mask=task.add_mask,
-                  INF=INF):
+                  achievers=achievers, pre_mask=rt.pre_mask,
+                  not_add=[~m for m in task.add_mask], INF=INF):
         if (state & gm) == gm:
             return 0, [], []
         layers = [state]
@@ -379,33 +379,30 @@ def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
             new[k] = nk
             subgoals[k] = gm & nk
         plan: list[int] = []
-        preferred: list[int] = []
+        start = 0
         for k in range(top, 0, -1):
             goals = subgoals[k]
+            start = len(plan)
             if not goals:
                 continue
             below = layers[k - 1]
-            achieved = pending = 0
-            start = len(plan)
+            pending = 0
             while goals:
-                low = goals & -goals
-                goals ^= low
-                if achieved & low:
-                    continue
-                for o in achievers[low.bit_length() - 1]:
+                # The lowest open subgoal; its first achiever applicable below.
+                for o in achievers[(goals & -goals).bit_length() - 1]:
                     pm = pre_mask[o]
                     if (below & pm) == pm:
                         break
                 plan.append(o)
-                achieved |= add_mask[o]
-                pending |= pre_mask[o]
-            if k == 1:  # these operators are applicable (positive preconditions)
-                preferred = plan[start:]
+                goals &= not_add[o]  # o also achieves its other adds at this layer
+                pending |= pm
             for j in range(1, k):
                 x = pending & new[j]
                 if x:
                     subgoals[j] |= x
-        return len(plan), plan, preferred
+        # Operators chosen at layer 1 are applicable (positive preconditions);
+        # layer 1 is the last one processed, so they end the plan.
+        return len(plan), plan, plan[start:]
 
     return hff_masks
 
