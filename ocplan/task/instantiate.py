@@ -29,13 +29,15 @@ static facts compiled away:
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Iterable
 
 from ocplan.errors import PDDLSemanticError
 from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
-from ocplan.task.invariants import lifted_candidates, prune_mutex_operators
+from ocplan.task.invariants import (initially_true, lifted_candidates, lifted_proof,
+                                    mutex_filters, prune_mutex_operators)
 from ocplan.task.reachability import LiftedAction, explore
 from ocplan.task.simplify import relevance, restrict_to_reachable
 from ocplan.task.strips import GroundAtom, GroundTask, Operator
@@ -51,8 +53,8 @@ class InstantiationStats:
 
     facts: int                 # facts in the task
     operators: int             # operators in the task
-    reachable_operators: int   # relaxed-reachable, before mutex and relevance pruning
-    mutex_operators: int       # removed: mutex preconditions, or unreachable after that
+    reachable_operators: int   # relaxed-reachable (mutexes proved on the schemas excluded)
+    mutex_operators: int       # removed later: mutex by the ground check, or unreachable after
     no_effect_operators: int   # removed because they change nothing
     static_atoms: int          # initial atoms of static predicates, compiled away
     seconds: float             # wall time of instantiate()
@@ -99,6 +101,16 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
             kept_schemas.append(schema)
 
     init_atoms = [_ground(a) for a in problem.init]
+    # Invariants proved on the schemas let the join itself skip bindings whose
+    # preconditions are mutex; the others wait for the ground check below.
+    groups: list = []
+    if prune_mutex:
+        initial = set(init_atoms)
+        groups = [g for g in lifted_candidates(lifted) if initially_true(g, initial)]
+        proven = [g for g in groups if lifted_proof(g, lifted)]
+        if proven:
+            lifted = [dataclasses.replace(a, mutex=mutex_filters(proven, a)) for a in lifted]
+        groups = [g for g in groups if g not in proven]
     result = explore(lifted, init_atoms, static_preds, complete_preds)
     static_init = {a for a in init_atoms if a[0] in static_preds}
 
@@ -125,9 +137,9 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     # An operator without effects never changes a state: no plan needs it.
     operators = [o for o in operators if o.add or o.delete]
     without_effect = reachable - len(operators)
-    if prune_mutex:
+    if groups:
         before = len(operators)
-        operators = prune_mutex_operators(facts, operators, init_ids, lifted_candidates(lifted))
+        operators = prune_mutex_operators(facts, operators, init_ids, groups)
         if len(operators) < before:
             # Removed operators may have been the only way to reach some facts.
             facts, operators, new_id = restrict_to_reachable(facts, operators, init_ids, goal_ids)

@@ -121,6 +121,174 @@ def _useful(group: Group, actions: list[LiftedAction]) -> bool:
     return False
 
 
+def initially_true(group: Group, init: set) -> bool:
+    """Whether the initial atoms ``(pred, arg, ...)`` satisfy ``group``."""
+    parts = dict(group)
+    seen = set()
+    for atom in init:
+        positions = parts.get(atom[0])
+        if positions is None:
+            continue
+        key = (tuple(atom[1 + p] for p in positions))
+        if key in seen:
+            return False
+        seen.add(key)
+    return True
+
+
+def lifted_proof(group: Group, actions: list[LiftedAction]) -> bool:
+    """Whether every schema keeps ``group`` (given that it holds before), shown
+    on the schemas themselves, so that it holds for every ground operator:
+
+    1. each added atom of the group that is not a precondition has the key
+       of an atom the schema requires and deletes;
+    2. two added atoms of the group whose keys can be equal are then the
+       same atom, or the schema's preconditions are mutex in that case (two
+       different atoms of the group with one key).
+
+    ``False`` means "not shown"; the ground check may still prove it."""
+    parts = dict(group)
+    for a in actions:
+        adds = [(p, slots) for p, slots in a.add if p in parts]
+        if not adds:
+            continue
+        freed = {_key(parts[p], slots) for p, slots in a.delete
+                 if p in parts and (p, slots) in a.pos}
+        for p, slots in adds:
+            if (p, slots) not in a.pos and _key(parts[p], slots) not in freed:
+                return False
+        pos = [(p, slots) for p, slots in a.pos if p in parts]
+        for (p1, s1), (p2, s2) in itertools.combinations(adds, 2):
+            u = _Unifier(a)
+            if not (u.unify(_key(parts[p1], s1), _key(parts[p2], s2)) and u.consistent()):
+                continue  # their keys are never equal
+            if p1 == p2 and all(u.same(x, y) for x, y in zip(s1, s2)):
+                continue  # then they are one atom
+            if not _mutex_under(u, pos, parts):
+                return False
+    return True
+
+
+def mutex_filters(groups: list[Group], action: LiftedAction) -> tuple:
+    """The precondition pairs of ``action`` that the invariant ``groups`` forbid
+    together, as ``LiftedAction.mutex`` entries for the join."""
+    out = []
+    for group in groups:
+        parts = dict(group)
+        pos = [(p, slots) for p, slots in action.pos if p in parts]
+        for (p1, s1), (p2, s2) in itertools.combinations(pos, 2):
+            k1, k2 = _key(parts[p1], s1), _key(parts[p2], s2)
+            u = _Unifier(action)
+            if not (u.unify(k1, k2) and u.consistent()):
+                continue  # keys never equal: no conflict
+            if p1 == p2 and all(u.same(x, y) for x, y in zip(s1, s2)):
+                continue  # equal keys make them one atom
+            key_pairs = tuple((x, y) for x, y in zip(k1, k2) if x != y)
+            other = ()
+            if p1 == p2:
+                counted = [i for i in range(len(s1)) if i not in parts[p1]]
+                other = tuple((s1[i], s2[i]) for i in counted if s1[i] != s2[i])
+            out.append((key_pairs, other, p1 != p2))
+    return tuple(dict.fromkeys(out))
+
+
+def _mutex_under(u: "_Unifier", pos: list, parts: dict) -> bool:
+    """Whether, under the unifier, two preconditions of the group have one key
+    and are certainly different atoms."""
+    for (p1, s1), (p2, s2) in itertools.combinations(pos, 2):
+        if not all(u.same(x, y) for x, y in zip(_key(parts[p1], s1), _key(parts[p2], s2))):
+            continue
+        if p1 != p2:
+            return True
+        counted = [i for i in range(len(s1)) if i not in parts[p1]]
+        if any(u.distinct(s1[i], s2[i]) for i in counted):
+            return True
+    return False
+
+
+class _Unifier:
+    """Equalities between the slots of one schema (union-find), with what the
+    schema knows: its equality and inequality preconditions and the
+    parameters' types."""
+
+    def __init__(self, action: LiftedAction):
+        self.action = action
+        self.parent = list(range(len(action.slot_values)))
+        for x, y in action.equal:
+            self._union(x, y)
+
+    def find(self, x: int) -> int:
+        while self.parent[x] != x:
+            self.parent[x] = self.parent[self.parent[x]]
+            x = self.parent[x]
+        return x
+
+    def _union(self, x: int, y: int) -> None:
+        rx, ry = self.find(x), self.find(y)
+        if rx != ry:
+            self.parent[max(rx, ry)] = min(rx, ry)
+
+    def unify(self, xs: tuple, ys: tuple) -> bool:
+        for x, y in zip(xs, ys):
+            self._union(x, y)
+        return True
+
+    def same(self, x: int, y: int) -> bool:
+        return self.find(x) == self.find(y)
+
+    def _classes(self) -> dict[int, list[int]]:
+        out: dict[int, list[int]] = {}
+        for s in range(len(self.parent)):
+            out.setdefault(self.find(s), []).append(s)
+        return out
+
+    def _constant(self, members: list[int]):
+        n = self.action.n_params
+        values = {self.action.slot_values[s] for s in members if s >= n}
+        return values
+
+    def _types(self, members: list[int]):
+        """The objects a class may stand for (None: any object)."""
+        allowed = None
+        for s in members:
+            if s < self.action.n_params and self.action.param_types[s] is not None:
+                t = self.action.param_types[s]
+                allowed = t if allowed is None else allowed & t
+        return allowed
+
+    def consistent(self) -> bool:
+        """Whether some binding satisfies all the equalities."""
+        for members in self._classes().values():
+            constants = self._constant(members)
+            if len(constants) > 1:
+                return False
+            allowed = self._types(members)
+            if allowed is not None:
+                if constants and not constants <= allowed:
+                    return False
+                if not allowed:
+                    return False
+        return not any(self.same(x, y) for x, y in self.action.different)
+
+    def distinct(self, x: int, y: int) -> bool:
+        """Whether slots x and y hold different objects in every binding."""
+        rx, ry = self.find(x), self.find(y)
+        if rx == ry:
+            return False
+        classes = self._classes()
+        cx, cy = self._constant(classes[rx]), self._constant(classes[ry])
+        tx, ty = self._types(classes[rx]), self._types(classes[ry])
+        if cx and cy:
+            return cx != cy
+        if cx:
+            return ty is not None and not cx <= ty
+        if cy:
+            return tx is not None and not cy <= tx
+        if tx is not None and ty is not None and not (tx & ty):
+            return True
+        return any({self.find(a), self.find(b)} == {rx, ry} for a, b in self.action.different)
+
+
 def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operator],
                           init: set[int], groups: list[Group]) -> list[Operator]:
     """``operators`` without those whose preconditions are mutex under the

@@ -45,6 +45,7 @@ LACKS_ATOM = 1   # a fully bound negative static precondition holds
 IS_A = 2         # a parameter's value has the parameter's type
 SAME = 3         # (= a b)
 DIFFERENT = 4    # (not (= a b))
+NOT_MUTEX = 5    # two preconditions that an invariant forbids together (ocplan.task.invariants)
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,10 @@ class LiftedAction:
     different: tuple                         # ((slot, slot), ...)
     add: tuple                               # ((pred, slots), ...)
     delete: tuple                            # ((pred, slots), ...)
+    # Mutex precondition pairs: ((key slot pairs), (other slot pairs), always
+    # different).  A binding is rejected when every key pair holds equal
+    # values and the atoms differ (always, or in some other pair).
+    mutex: tuple = ()
 
 
 def tuple_getter(slots: tuple) -> Callable[[list], tuple]:
@@ -160,6 +165,17 @@ def _passes(filters: tuple, b: list) -> bool:
         elif kind == LACKS_ATOM:
             if f[2](b) in f[1]:
                 return False
+        elif kind == NOT_MUTEX:
+            _, key_pairs, other_pairs, always_different = f
+            for x, y in key_pairs:
+                if b[x] != b[y]:
+                    break
+            else:
+                if always_different:
+                    return False
+                for x, y in other_pairs:
+                    if b[x] != b[y]:
+                        return False
     return True
 
 
@@ -242,6 +258,9 @@ class _Planner:
         for pred, slots in a.neg_static:
             pending.append((frozenset(slots), (LACKS_ATOM, self.static_init.get(pred, set()),
                                                tuple_getter(slots))))
+        for key_pairs, other_pairs, always_different in a.mutex:
+            used = frozenset(s for pair in (*key_pairs, *other_pairs) for s in pair)
+            pending.append((used, (NOT_MUTEX, key_pairs, other_pairs, always_different)))
         remaining = [i for i in range(len(a.pos)) if i != trigger]
 
         def ready_filters() -> list:

@@ -72,29 +72,46 @@ def random_task(seed: int) -> tuple[Domain, Problem]:
 def random_invariant_task(seed: int) -> tuple[Domain, Problem]:
     """Random tasks around a predicate that is usually single-valued,
     ``(at ?thing ?place)``: most schemas move a thing (require, delete and add
-    an ``at`` atom with the same thing), some break the invariant, and
-    preconditions often name two ``at`` atoms that may share the thing."""
+    an ``at`` atom with the same thing), some swap two things' places (two
+    adds), some break the invariant, and preconditions often name two ``at``
+    atoms that may share the thing.  Objects and parameters are sometimes
+    typed, so that type reasoning in the invariant proofs is exercised."""
     rng = random.Random(seed)
-    objects = tuple(Parameter(f"o{i}") for i in range(rng.randint(2, 4)))
+    typed = rng.random() < 0.5
+    kinds = ("thing", "place")
+    objects = tuple(Parameter(f"o{i}", (rng.choice(kinds),) if typed else ("object",))
+                    for i in range(rng.randint(2, 4)))
     names = [o.name for o in objects]
+
+    def ptype() -> tuple[str, ...]:
+        return (rng.choice(("object", *kinds)),) if typed else ("object",)
     schemas = []
     for si in range(rng.randint(1, 3)):
         n = rng.randint(2, 4)
-        params = tuple(Parameter(f"x{i}") for i in range(n))
+        params = tuple(Parameter(f"x{i}", ptype()) for i in range(n))
         v = [Variable(p.name) for p in params]
         pre = [Atom("at", (v[0], v[1]))]
         add, delete = [], []
         kind = rng.random()
-        if kind < 0.7:  # a move: keeps the invariant
+        if kind < 0.5:  # a move: keeps the invariant
             add.append(Atom("at", (v[0], rng.choice(v))))
             delete.append(pre[0])
-        elif kind < 0.85:  # adds without deleting: breaks it
+        elif kind < 0.65 and n >= 4:  # a swap: keeps it too
+            pre.append(Atom("at", (v[2], v[3])))
+            delete += [pre[0], pre[1]]
+            add += [Atom("at", (v[0], v[3])), Atom("at", (v[2], v[1]))]
+        elif kind < 0.75:  # moves one thing to two places: breaks it
+            delete.append(pre[0])
+            add += [Atom("at", (v[0], rng.choice(v))), Atom("at", (v[0], rng.choice(v)))]
+        elif kind < 0.87:  # adds without deleting: breaks it
             add.append(Atom("at", (rng.choice(v), rng.choice(v))))
         else:
             add.append(Atom("flag", (rng.choice(v),)))
         for _ in range(rng.randint(0, 2)):
             pre.append(Atom("at", (rng.choice(v), rng.choice(v))))
-        if rng.random() < 0.4:
+        if rng.random() < 0.3:
+            pre.append(Not(Atom("=", (rng.choice(v), rng.choice(v)))))
+        if rng.random() < 0.3:
             pre.append(Not(Atom("flag", (rng.choice(v),))))
         if rng.random() < 0.3:
             add.append(Atom("flag", (rng.choice(v),)))
@@ -103,12 +120,13 @@ def random_invariant_task(seed: int) -> tuple[Domain, Problem]:
     for o in names:
         if rng.random() < 0.8:
             init.append(Atom("at", (Constant(o), Constant(rng.choice(names)))))
-    if rng.random() < 0.15:  # an initial state that already breaks it
+    if rng.random() < 0.1:  # an initial state that already breaks it
         init.append(Atom("at", (Constant(names[0]), Constant(names[-1]))))
         init.append(Atom("at", (Constant(names[0]), Constant(names[-2]))))
     goal = [Atom("at", (Constant(rng.choice(names)), Constant(rng.choice(names))))]
-    domain = Domain(name="inv", predicates=(PredicateDef("at", (Parameter("a"), Parameter("b"))),
-                                            PredicateDef("flag", (Parameter("a"),))),
+    domain = Domain(name="inv", types=tuple(TypeDef(k) for k in kinds) if typed else (),
+                    predicates=(PredicateDef("at", (Parameter("a"), Parameter("b"))),
+                                PredicateDef("flag", (Parameter("a"),))),
                     schemas=tuple(schemas))
     problem = Problem(name=f"inv-{seed}", domain="inv", objects=objects, init=tuple(init),
                       goal=And(tuple(goal)))

@@ -70,7 +70,7 @@ def small(domain, problem) -> bool:
     return instantiate(domain, problem, prune_mutex=False).n_facts <= 12
 
 
-@pytest.mark.parametrize("seed", range(300))
+@pytest.mark.parametrize("seed", range(600))
 def test_random_invariant_tasks_keep_every_applicable_operator(seed):
     task = random_invariant_task(seed)
     if small(*task):
@@ -78,10 +78,12 @@ def test_random_invariant_tasks_keep_every_applicable_operator(seed):
 
 
 def test_random_invariant_tasks_do_prune():
-    tasks = [random_invariant_task(seed) for seed in range(300)]
+    tasks = [random_invariant_task(seed) for seed in range(600)]
     tested = [t for t in tasks if small(*t)]
-    assert len(tested) >= 200
-    assert sum(1 for t in tested if instantiate(*t).stats.mutex_operators) >= 25
+    assert len(tested) >= 500
+    pruned = [t for t in tested if len(instantiate(*t).operators) <
+              len(instantiate(*t, prune_mutex=False).operators)]
+    assert len(pruned) >= 25
 
 
 @pytest.mark.parametrize("seed", range(100))

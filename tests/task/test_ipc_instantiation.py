@@ -1,8 +1,8 @@
 """Instantiation of the 98 IPC problems in ../shared/benchmarks/ipc.
 
-ipc_counts.csv pins ocplan's fact and operator counts (relaxed-reachable;
-final, after dropping operators without effects or with mutex preconditions;
-after relevance pruning) next to Fast Downward's translator counts, measured
+ipc_counts.csv pins ocplan's fact and operator counts (final; relaxed-reachable
+before the ground-level pruning of operators without effects or with mutex
+preconditions; after relevance pruning) next to Fast Downward's translator counts, measured
 with ``fast-downward.py --translate`` ("N of M operators necessary": M
 reachable, N after its relevance analysis).
 """
@@ -42,7 +42,7 @@ def test_ipc_problem_instantiates_with_pinned_counts(ipc_dir, name):
     dom, prob = load(ipc_dir, name)
     task = instantiate(dom, prob)
     assert (task.n_facts, len(task.operators), task.stats.reachable_operators) == (
-        int(row["facts"]), int(row["operators"]), int(row["relaxed_reachable_operators"]))
+        int(row["facts"]), int(row["operators"]), int(row["reachable_operators"]))
     keys = [(o.name, o.args) for o in task.operators]
     assert len(set(keys)) == len(keys)
     assert keys == sorted(keys, key=lambda k: ([s.name for s in dom.schemas].index(k[0]), k[1]))
@@ -58,9 +58,25 @@ def test_counts_agree_with_fast_downward():
     for name, row in COUNTS.items():
         assert row["operators"] == row["fd_operators"], name
         assert int(row["relevant_operators"]) <= int(row["fd_necessary_operators"]), name
-    # mutex pruning matters in some domains (e.g. blocks' (stack a a))
-    assert COUNTS["blocks/p01"]["relaxed_reachable_operators"] == "40"
-    assert COUNTS["blocks/p01"]["operators"] == "32"
+
+
+@pytest.mark.parametrize("name, without, with_", [
+    ("blocks/p01", 40, 32),  # e.g. (stack a a): (holding a) and (clear a) are mutex
+    ("depot/p01", 84, 72),
+])
+def test_mutex_pruning(ipc_dir, name, without, with_):
+    dom, prob = load(ipc_dir, name)
+    assert len(instantiate(dom, prob, prune_mutex=False).operators) == without
+    assert len(instantiate(dom, prob).operators) == with_
+
+
+def test_operators_without_effects_are_dropped(ipc_dir):
+    # (drive-truck t l l c) deletes and re-adds (at t l): it changes nothing
+    dom, prob = load(ipc_dir, "logistics00/p01")
+    task = instantiate(dom, prob, prune_mutex=False)
+    assert (task.stats.reachable_operators, len(task.operators)) == (84, 78)
+    assert task.stats.no_effect_operators == 6
+    assert all(o.add or o.delete for o in task.operators)
 
 
 # Small problems whose state space an exhaustive uniform-cost search covers
