@@ -38,6 +38,9 @@ from ocplan.task.strips import GroundTask
 # An open state holds group-size * fact-bytes bytes of images, and every
 # operator two masks that wide; larger groups are cut down to a subgroup.
 MAX_IMAGE_BYTES = 4096
+# The budget is checked every CHECK_EVERY expansions and, because one LM-cut
+# evaluation can take a tenth of a second on big tasks, every 16 evaluations.
+EVAL_CHECK_MASK = 15
 
 
 class _WideLayout:
@@ -114,6 +117,7 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         return done(exhausted_status(0 if safe else 1), None)
     open_list = [(h0 << F_SHIFT) | (h0 << SID_BITS)]
     check = budget.check
+    timed_out = budget.timed_out
     while open_list:
         key = heappop(open_list)
         sid = key & SID_MASK
@@ -148,6 +152,8 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                                  repeat(tid)))
                 ht = h(t)
                 evaluated += 1
+                if not evaluated & EVAL_CHECK_MASK and timed_out():
+                    return done(Status.TIMEOUT, None)
                 wide.append(wt)
                 g.append(ng)
                 parent.append(sid)
