@@ -36,11 +36,18 @@ FAST_DOWNWARD = (Path(PYTHON).resolve().parent.parent / "lib" / "python3.11" / "
 PROBLEMS = ("domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl")
 
 
+TIMEOUT_S = 300
+
+
 def timed(cmd: list[str], cwd: str) -> tuple[float, float, subprocess.CompletedProcess]:
-    """Run ``cmd``; (wall seconds, the child's user CPU seconds, the process)."""
+    """Run ``cmd`` (killed after TIMEOUT_S); (wall seconds, the child's user CPU
+    seconds, the process; returncode None and empty output after a kill)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    try:
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc = subprocess.CompletedProcess(cmd, None, "", f"killed after {TIMEOUT_S} s")
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, after.ru_utime - before.ru_utime, proc
