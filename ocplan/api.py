@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ocplan.errors import InputError
+from ocplan.library import library_domain_file
 from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
 from ocplan.search.result import Plan, SearchStats, Status
 
@@ -66,17 +67,6 @@ class SolveResult:
 
 # --------------------------------------------------------------------------- domain lookup
 
-def shipped_domains_dir() -> Path | None:
-    """The domains/ library: beside the package in a checkout, else installed data."""
-    import sys
-
-    here = Path(__file__).resolve().parent
-    for candidate in (here.parent / "domains", Path(sys.prefix) / "share" / "ocplan" / "domains"):
-        if candidate.is_dir():
-            return candidate
-    return None
-
-
 def find_domain_file(problem_file: PathLike) -> Path:
     """The domain of a problem when none is given: ``domain.pddl`` beside it, the
     IPC per-problem names, else the shipped library by the problem's ``:domain``."""
@@ -87,27 +77,14 @@ def find_domain_file(problem_file: PathLike) -> Path:
         if (folder / name).is_file():
             return folder / name
     wanted = read_domain_name(problem)
-    library = shipped_domains_dir()
-    if wanted and library is not None:
-        for candidate in sorted(library.glob("*/domain.pddl")):
-            if read_domain_name_of_domain(candidate) == wanted:
-                return candidate
+    found = library_domain_file(wanted) if wanted else None
+    if found is not None:
+        return found
     raise InputError(
         f"no domain file found: looked for domain.pddl, domain_{stem}.pddl, {stem}-domain.pddl and "
         f"domain-{stem}.pddl beside it" + (f", and for domain {wanted!r} in the shipped library"
                                            if wanted else "") + "; pass --domain",
         source=str(problem))
-
-
-def read_domain_name_of_domain(path: Path) -> str | None:
-    from ocplan.pddl.sexpr import read
-
-    try:
-        nodes = read(path.read_text(), str(path))
-        header = nodes[0].items[1]
-        return header.items[1].text
-    except Exception:  # an unreadable library file is simply not a match
-        return None
 
 
 def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem

@@ -356,7 +356,7 @@ def instance_name(blocks: int, seed: int) -> str:
 
 
 def _shipped_domain(encoding: str) -> Path:
-    from ocplan.api import shipped_domains_dir
+    from ocplan.library import shipped_domains_dir
 
     library = shipped_domains_dir()
     path = library / encoding / "domain.pddl" if library is not None else None

@@ -8,18 +8,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
-import ocplan
 from ocplan.errors import InputError
+from ocplan.library import library_domain_file
 from ocplan.pddl.ast import Domain, Problem
 from ocplan.pddl.plans import PlanFile, read_plan_file
 from ocplan.validate.result import INPUT_REASONS, PhysicsResult, ValidationReport
 from ocplan.validate.symbolic import SymbolicValidator, _as_step
 
 SCENE_SUFFIXES = (".scene.json", ".json")
-
-
-def shipped_domains_dir() -> Path:
-    return Path(ocplan.__file__).resolve().parent.parent / "domains"
 
 
 def find_scene(problem_file: str | Path | None) -> Path | None:
@@ -41,8 +37,10 @@ def find_physics_mapping(domain: Domain, domain_file: str | Path | None) -> Path
     found = find_mapping(domain_file)
     if found is not None:
         return found
-    shipped = shipped_domains_dir() / domain.name / FILE_NAME
-    return shipped if shipped.is_file() else None
+    shipped = library_domain_file(domain.name)
+    if shipped is not None and (shipped.parent / FILE_NAME).is_file():
+        return shipped.parent / FILE_NAME
+    return None
 
 
 def _load_domain(domain: Domain | str | Path) -> tuple[Domain, str | None]:

@@ -1,0 +1,40 @@
+"""The shipped domains library (``domains/``): where it is and what is in it.
+
+In a checkout (or an editable install) it is the ``domains/`` folder beside the
+package; a regular install puts it in ``<prefix>/share/ocplan/domains``
+(``[options.data_files]`` in setup.cfg).
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def shipped_domains_dir() -> Path | None:
+    here = Path(__file__).resolve().parent
+    for candidate in (here.parent / "domains", Path(sys.prefix) / "share" / "ocplan" / "domains"):
+        if candidate.is_dir():
+            return candidate
+    return None
+
+
+def domain_name(path: Path) -> str | None:
+    """The ``(domain NAME)`` of a domain file, or None if it cannot be read."""
+    from ocplan.pddl.sexpr import read
+
+    try:
+        header = read(path.read_text(), str(path))[0].items[1]
+        return header.items[1].text
+    except Exception:  # an unreadable library file is simply not a match
+        return None
+
+
+def library_domain_file(name: str) -> Path | None:
+    """The shipped domain file whose domain is called ``name``."""
+    library = shipped_domains_dir()
+    if library is None:
+        return None
+    for candidate in sorted(library.glob("*/domain.pddl")):
+        if domain_name(candidate) == name:
+            return candidate
+    return None
