@@ -200,3 +200,42 @@ def _real_plan(task: GroundTask, succ, index: dict[int, int], parent: list[int],
     if not check_plan(task, plan):
         raise RuntimeError("orbit search: the rebuilt plan does not reach the goal")
     return plan
+
+
+# --------------------------------------------------------------------------- --optimal
+
+#: States the blind phase of ``solve_optimal`` may register before LM-cut takes over.
+BLIND_FIRST_STATES = 1 << 17
+
+
+def solve_optimal(task: GroundTask, time_limit: float | None = None,
+                  memory_limit_mb: float | None = None, progress=None,
+                  blind_states: int = BLIND_FIRST_STATES) -> SearchResult:
+    """What ``ocplan solve --optimal`` runs: orbit A* with the blind heuristic
+    until it has registered ``blind_states`` states, then, if unsolved, orbit A*
+    with LM-cut for the rest of the time.  Blind A* wins where LM-cut is costly
+    and weak (paper-16: one LM-cut call takes 0.1-0.6 s and its initial value
+    is 7 of 16), LM-cut where the space is large; the blind phase is capped so
+    it costs a few seconds at most.  Deterministic (the cap counts states)."""
+    import time
+
+    from ocplan.search.registry import solve_task
+
+    start = time.perf_counter()
+    first = solve_task(task, search="astar", heuristic="blind", time_limit=time_limit,
+                       memory_limit_mb=memory_limit_mb, progress=progress,
+                       max_states=blind_states)
+    capped = (first.status is Status.MEMOUT
+              and first.stats.extra.get("states", 0) > blind_states)
+    if not capped:
+        first.config["phase"] = "blind"
+        return first
+    used = time.perf_counter() - start
+    remaining = None if time_limit is None else max(0.0, time_limit - used)
+    second = solve_task(task, search="astar", heuristic="lmcut", time_limit=remaining,
+                        memory_limit_mb=memory_limit_mb, progress=progress)
+    second.config["phase"] = "lmcut after blind"
+    second.stats.extra.update(blind_phase_expanded=first.stats.expanded,
+                              blind_phase_seconds=round(used, 6))
+    second.stats.search_seconds += used
+    return second

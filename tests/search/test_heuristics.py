@@ -161,3 +161,23 @@ def test_hff_variants_give_valid_relaxed_plans(variant):
             _, preferred = hff.preferred_function(s)
             assert set(preferred) <= set(plan)
             assert all((s & task.pre_mask[o]) == task.pre_mask[o] for o in preferred)
+
+
+def test_hff_bucket_queue_overflow_to_heap():
+    """hadd values grow like 2**i on the binary counter: costs past the bucket
+    range go through the overflow heap and still give a valid relaxed plan."""
+    from search_toytasks import counter_task
+
+    task = counter_task(14)
+    hff = HFFHeuristic(task)
+    h, plan = hff.plan_function(task.init)
+    assert h == len(plan) and 14 <= h < math.inf
+    assert HAddHeuristic(task)(task.init) > 1024  # past the buckets
+    reached, todo = task.init, set(plan)
+    while todo:
+        ready = [o for o in todo if (reached & task.pre_mask[o]) == task.pre_mask[o]]
+        assert ready
+        for o in ready:
+            reached |= task.add_mask[o]
+            todo.discard(o)
+    assert (reached & task.goal_mask) == task.goal_mask

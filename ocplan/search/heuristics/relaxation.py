@@ -25,6 +25,13 @@ from ocplan.search.heuristics.base import INF, Heuristic, make_decoder
 from ocplan.task.strips import GroundTask
 
 
+# hadd-style Dijkstra runs on a bucket queue when operator costs are at most
+# BUCKET_MAX_COST; buckets cover costs below BUCKET_LIMIT, a heap the rest.
+BUCKET_MAX_COST = 100
+BUCKET_LIMIT = 1024
+COUNT_BITS = 8  # preconditions per operator < 256 in the packed counters
+
+
 class RelaxedTask:
     """The delete relaxation of a task as flat lists (positive conditions only)."""
 
@@ -236,6 +243,110 @@ def _hff_functions(rt: RelaxedTask):
     return hff_plan
 
 
+def _hff_bucket_functions(rt: RelaxedTask):
+    """hFF with hadd best supporters, Dijkstra on a bucket queue (one list per
+    integer cost below ``BUCKET_LIMIT``, kept between calls): appends instead of
+    heap operations, and facts of equal cost leave in the order they were
+    reached (FIFO), as in pyperplan and Fast Downward.  Costs from
+    ``BUCKET_LIMIT`` on (hadd can grow exponentially) go to a heap of
+    ``cost << shift | fact`` ints, processed after the buckets."""
+    goals, n_goals = rt.goals, len(rt.goals)
+    supporter = [-1] * rt.n_facts
+    # One int per operator packs two counters: the precondition cost sum so far
+    # above COUNT_BITS, and the preconditions still unreached below; one list
+    # update per (fact, operator) instead of two.
+    count_mask = (1 << COUNT_BITS) - 1
+    assert max(rt.pre_count, default=0) <= count_mask
+    buckets: list[list[int]] = [[] for _ in range(BUCKET_LIMIT)]
+
+    def hff_bucket_plan(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                        packed0=list(rt.pre_count), cbits=COUNT_BITS, cmask=count_mask,
+                        pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds, costs=rt.costs,
+                        no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
+                        n_goals=n_goals, sup=supporter, bk=buckets, limit=BUCKET_LIMIT,
+                        shift=rt.shift, fmask=rt.fact_mask, heappush=heappush,
+                        heappop=heappop):
+        if not n_goals:
+            return 0, ()
+        facts = decode(state)
+        dist = inf_dist[:]
+        packed = packed0[:]
+        for f in facts:
+            dist[f] = 0
+            sup[f] = -1
+        bk[0] += facts
+        top = 0
+        overflow: list[int] = []
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    sup[a] = o
+                    if c < limit:
+                        bk[c].append(a)
+                        if c > top:
+                            top = c
+                    else:
+                        heappush(overflow, (c << shift) | a)
+        todo = n_goals
+        c = 0
+        while c <= top and todo:
+            for f in bk[c]:  # also visits facts appended meanwhile (zero costs)
+                if dist[f] < c:
+                    continue  # reached more cheaply since it was queued here
+                if is_goal[f]:
+                    todo -= 1
+                    if not todo:
+                        break
+                inc = (c << cbits) - 1
+                for o in pre_of[f]:
+                    v = packed[o] + inc
+                    packed[o] = v
+                    if not v & cmask:
+                        oc = (v >> cbits) + costs[o]
+                        for a in adds[o]:
+                            if oc < dist[a]:
+                                dist[a] = oc
+                                sup[a] = o
+                                if oc < limit:
+                                    bk[oc].append(a)
+                                    if oc > top:
+                                        top = oc
+                                else:
+                                    heappush(overflow, (oc << shift) | a)
+            bk[c].clear()
+            c += 1
+        for k in range(c, top + 1):
+            bk[k].clear()
+        while overflow and todo:  # costs >= limit: plain Dijkstra on a heap
+            key = heappop(overflow)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            inc = (c << cbits) - 1
+            for o in pre_of[f]:
+                v = packed[o] + inc
+                packed[o] = v
+                if not v & cmask:
+                    oc = (v >> cbits) + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            sup[a] = o
+                            heappush(overflow, (oc << shift) | a)
+        if todo:
+            return INF, ()
+        return _extract(goals, sup, pre, costs)
+
+    return hff_bucket_plan
+
+
 def _hff_unit_functions(rt: RelaxedTask):
     """hFF for unit costs with hmax (layered) best supporters, as in FF."""
     goals, n_goals = rt.goals, len(rt.goals)
@@ -411,10 +522,12 @@ class HFFHeuristic(Heuristic):
     """hFF; its preferred operators are the relaxed plan's operators whose
     (positive) preconditions hold in the state.
 
-    ``variant``: "masks" (FF's layered graph on bitmasks, unit costs only),
-    "counters" (the same layers with precondition counters, unit costs only) or
-    "hadd" (hadd best supporters, any costs).  Default: "masks" for unit-cost
-    tasks, else "hadd".
+    ``variant``: "hadd" (hadd best supporters, as Fast Downward and pyperplan;
+    a bucket queue for small integer costs, else a heap), "masks" (FF's layered
+    graph on bitmasks) or "counters" (the same layers with precondition
+    counters); the layered ones are for unit costs only: they are faster per
+    call but guide the search worse (e.g. storage p06: 1628 eager expansions
+    against 57).  Default: "hadd".
     """
 
     name = "hff"
@@ -425,7 +538,7 @@ class HFFHeuristic(Heuristic):
         super().__init__(task)
         rt = RelaxedTask(task)
         if variant is None:
-            variant = "masks" if rt.unit_cost else "hadd"
+            variant = "hadd"
         if variant not in self.VARIANTS:
             raise ValueError(f"unknown hFF variant {variant!r}")
         if variant != "hadd" and not rt.unit_cost:
@@ -445,7 +558,12 @@ class HFFHeuristic(Heuristic):
                 h, _, preferred = full(state)
                 return h, preferred
         else:
-            plan_fn = _hff_unit_functions(rt) if variant == "counters" else _hff_functions(rt)
+            if variant == "counters":
+                plan_fn = _hff_unit_functions(rt)
+            elif max(rt.costs, default=0) <= BUCKET_MAX_COST:
+                plan_fn = _hff_bucket_functions(rt)
+            else:
+                plan_fn = _hff_functions(rt)
 
             def hff(state, plan_fn=plan_fn):
                 return plan_fn(state)[0]
