@@ -19,18 +19,25 @@ is clear, held, or has one block on it).
    when a schema adds an atom of the group without requiring and deleting an
    atom with the same key, try to extend the group with the predicate of one
    of the schema's required-and-deleted atoms.  Only groups that pass this
-   schema-level check are kept.
-2. The proof is on the ground operators (``prune_mutex_operators``), by
-   induction: the initial state satisfies the group, and every operator
-   applicable in a state satisfying all surviving groups keeps them.  An
-   operator whose preconditions hold two different atoms with the same key
-   (under a surviving group) is never applicable: nothing to check.
-   Otherwise each atom it adds must be the only one it adds with that key,
-   and it must require and delete an atom with that key (the only one true).
-   Groups that fail are dropped and the check repeats until nothing changes,
-   so the survivors are one jointly inductive invariant.
-3. Operators whose preconditions violate it are removed.  They are never
-   applicable in a reachable state, so no plan loses a step.
+   schema-level check, and hold in the initial state, are kept.
+2. A group is proved on the schemas when it can be (``lifted_proof``, with a
+   small unifier that knows the parameters' types and the (in)equality
+   preconditions).  Its mutex precondition pairs then become filters inside
+   the instantiation join (``mutex_filters``), so those operators are never
+   built: this is the fast path, taken by the typed pick/place domains.
+3. The other groups are proved on the ground operators
+   (``prune_mutex_operators``), by induction: the initial state satisfies the
+   group, and every operator applicable in a state satisfying all surviving
+   groups keeps them.  An operator whose preconditions hold two different
+   atoms with the same key (under a surviving group) is never applicable:
+   nothing to check.  Otherwise each atom it adds must be the only one it
+   adds with that key, and it must require and delete an atom with that key
+   (the only one true).  Groups that fail are dropped and the check repeats
+   until nothing changes, so the survivors are one jointly inductive
+   invariant; operators whose preconditions violate it are removed.
+
+Either way the removed operators are never applicable in a reachable state,
+so no plan loses a step.
 """
 from __future__ import annotations
 
@@ -160,7 +167,8 @@ def lifted_proof(group: Group, actions: list[LiftedAction]) -> bool:
         pos = [(p, slots) for p, slots in a.pos if p in parts]
         for (p1, s1), (p2, s2) in itertools.combinations(adds, 2):
             u = _Unifier(a)
-            if not (u.unify(_key(parts[p1], s1), _key(parts[p2], s2)) and u.consistent()):
+            u.unify(_key(parts[p1], s1), _key(parts[p2], s2))
+            if not u.consistent():
                 continue  # their keys are never equal
             if p1 == p2 and all(u.same(x, y) for x, y in zip(s1, s2)):
                 continue  # then they are one atom
@@ -179,7 +187,8 @@ def mutex_filters(groups: list[Group], action: LiftedAction) -> tuple:
         for (p1, s1), (p2, s2) in itertools.combinations(pos, 2):
             k1, k2 = _key(parts[p1], s1), _key(parts[p2], s2)
             u = _Unifier(action)
-            if not (u.unify(k1, k2) and u.consistent()):
+            u.unify(k1, k2)
+            if not u.consistent():
                 continue  # keys never equal: no conflict
             if p1 == p2 and all(u.same(x, y) for x, y in zip(s1, s2)):
                 continue  # equal keys make them one atom
@@ -228,10 +237,10 @@ class _Unifier:
         if rx != ry:
             self.parent[max(rx, ry)] = min(rx, ry)
 
-    def unify(self, xs: tuple, ys: tuple) -> bool:
+    def unify(self, xs: tuple, ys: tuple) -> None:
+        """Assume xs[i] = ys[i] for every i."""
         for x, y in zip(xs, ys):
             self._union(x, y)
-        return True
 
     def same(self, x: int, y: int) -> bool:
         return self.find(x) == self.find(y)
@@ -242,10 +251,9 @@ class _Unifier:
             out.setdefault(self.find(s), []).append(s)
         return out
 
-    def _constant(self, members: list[int]):
+    def _constants(self, members: list[int]):
         n = self.action.n_params
-        values = {self.action.slot_values[s] for s in members if s >= n}
-        return values
+        return {self.action.slot_values[s] for s in members if s >= n}
 
     def _types(self, members: list[int]):
         """The objects a class may stand for (None: any object)."""
@@ -259,7 +267,7 @@ class _Unifier:
     def consistent(self) -> bool:
         """Whether some binding satisfies all the equalities."""
         for members in self._classes().values():
-            constants = self._constant(members)
+            constants = self._constants(members)
             if len(constants) > 1:
                 return False
             allowed = self._types(members)
@@ -276,7 +284,7 @@ class _Unifier:
         if rx == ry:
             return False
         classes = self._classes()
-        cx, cy = self._constant(classes[rx]), self._constant(classes[ry])
+        cx, cy = self._constants(classes[rx]), self._constants(classes[ry])
         tx, ty = self._types(classes[rx]), self._types(classes[ry])
         if cx and cy:
             return cx != cy
@@ -294,8 +302,18 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
     """``operators`` without those whose preconditions are mutex under the
     invariant groups that the ground check proves.  ``init`` holds the
     initial fact ids."""
-    if not groups:
+    alive, mutex = ground_proof(facts, operators, init, groups)
+    if not any(alive) or not mutex:
         return operators
+    return [o for i, o in enumerate(operators) if i not in mutex]
+
+
+def ground_proof(facts: tuple[GroundAtom, ...], operators: list[Operator], init: set[int],
+                 groups: list[Group]) -> tuple[list[bool], set[int]]:
+    """(which groups are proved, indices of the operators they show mutex)."""
+    alive = [True] * len(groups)
+    if not groups:
+        return alive, set()
     parts_of: dict[str, list[tuple[int, tuple[int, ...]]]] = {}
     for gid, group in enumerate(groups):
         for pred, positions in sorted(group):
@@ -310,7 +328,7 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
             key = (gid, *(args[p] for p in positions))
             entry.append((gid, key_ids.setdefault(key, len(key_ids))))
         keys_of.append(entry)
-    alive = [True] * len(groups)
+
     # The initial state must satisfy each group.
     seen: set[int] = set()
     for f in init:
@@ -333,9 +351,7 @@ def prune_mutex_operators(facts: tuple[GroundAtom, ...], operators: list[Operato
                 alive[gid] = False
                 changed = True
     # After a pass without changes, ``mutex`` is exact for the final invariant.
-    if not any(alive) or not mutex:
-        return operators
-    return [o for i, o in enumerate(operators) if i not in mutex]
+    return alive, (mutex if any(alive) else set())
 
 
 def _unbalanced(o: Operator, keys_of: list, alive: list) -> list[int]:

@@ -1,4 +1,6 @@
 """Mutex pruning removes only operators that are never applicable."""
+from pathlib import Path
+
 import pytest
 
 from ocplan.task.instantiate import instantiate
@@ -132,3 +134,68 @@ def test_restrict_to_reachable_renumbers_and_keeps_goal_facts():
     same_facts, same_ops, mapping = restrict_to_reachable(
         facts[:2], [Operator("ab", (), (0,), (), (1,), ())], {0}, set())
     assert mapping is None and same_facts == facts[:2] and len(same_ops) == 1
+
+
+def lifted_vs_ground(domain, problem):
+    """(groups proved on the schemas, the ground check's verdict on each)."""
+    import ocplan.task.instantiate as inst
+    from ocplan.task import invariants as inv
+
+    task = instantiate(domain, problem, prune_mutex=False)
+    lifted = []
+    typing = inst._TypeTable(domain, inst._objects(domain, problem))
+    added = {a.predicate for s in domain.schemas for a in (*s.add, *s.delete)}
+    statics = frozenset(a.predicate for a in problem.init if a.predicate not in added)
+    for s in domain.schemas:
+        a = inst._lift(s, typing, statics)
+        if a is not None:
+            lifted.append(a)
+    init_atoms = {inst._ground(a) for a in problem.init}
+    groups = [g for g in inv.lifted_candidates(lifted) if inv.initially_true(g, init_atoms)]
+    proven = [g for g in groups if inv.lifted_proof(g, lifted)]
+    init_ids = {i for i, f in enumerate(task.facts) if f in init_atoms}
+    alive, _ = inv.ground_proof(task.facts, list(task.operators), init_ids, proven)
+    return proven, alive
+
+
+@pytest.mark.parametrize("seed", range(0, 600, 3))
+def test_groups_proved_on_schemas_pass_the_ground_check(seed):
+    proven, alive = lifted_vs_ground(*random_invariant_task(seed))
+    assert all(alive), [sorted(g) for g, ok in zip(proven, alive) if not ok]
+
+
+def test_untyped_oc_like_needs_the_ground_check():
+    # (oc f x air) and (oc f x ?loc) may be one atom (?loc = air), so the
+    # schema-level proof fails and the ground check does the work
+    proven, _ = lifted_vs_ground(*oc_like(2))
+    assert not any(("oc", (0, 1)) in g for g in proven)
+    task = instantiate(*oc_like(2))
+    assert task.stats.mutex_operators > 0
+
+
+ROOT = Path(__file__).resolve().parents[2]
+IPC = ["blocks", "depot", "driverlog", "grid", "gripper", "logistics00", "miconic", "mprime",
+       "rovers", "satellite", "storage", "tpp", "zenotravel", "childsnack-opt14-strips"]
+
+
+@pytest.mark.parametrize("name", IPC)
+def test_ipc_groups_proved_on_schemas_pass_the_ground_check(ipc_dir, name):
+    from ocplan.pddl import parse_domain_file, parse_problem_file
+
+    dom = parse_domain_file(ipc_dir / name / "domain.pddl")
+    proven, alive = lifted_vs_ground(dom, parse_problem_file(ipc_dir / name / "p02.pddl", dom))
+    assert all(alive)
+
+
+def test_typed_paper_domain_is_proved_on_the_schemas():
+    from ocplan.pddl import parse_domain_file, parse_problem_file
+
+    if not (ROOT / "domains" / "oc" / "paper-16.pddl").exists():
+        pytest.skip("domains/oc not written yet")
+    dom = parse_domain_file(ROOT / "domains" / "oc" / "domain.pddl")
+    prob = parse_problem_file(ROOT / "domains" / "oc" / "paper-16.pddl", dom)
+    proven, alive = lifted_vs_ground(dom, prob)
+    assert any(("oc", (0, 1)) in g for g in proven) and all(alive)
+    task = instantiate(dom, prob)
+    assert task.stats.mutex_operators == 0  # all pruned inside the join
+    assert len(task.operators) < len(instantiate(dom, prob, prune_mutex=False).operators)
