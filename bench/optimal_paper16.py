@@ -11,9 +11,10 @@ ocplan's median wall time over Fast Downward's, measured in the same session.
 
 ``--ocplan cli`` (default) runs ``ocplan solve --optimal``; ``--ocplan orbit``
 runs this file's ``--solve`` worker, which does what ``--optimal`` does once
-api.solve uses ``ocplan.search.symmetry.symmetric_instantiate`` (load, unit
-costs, symmetric instantiation, A* with orbit reduction), for measuring before
-that wiring lands.
+api.solve is wired to ``ocplan.search.symmetry.symmetric_instantiate`` and
+``ocplan.search.orbit.solve_optimal`` (load, unit costs, symmetric
+instantiation, orbit A* blind then LM-cut), for measuring before that wiring
+lands.
 """
 from __future__ import annotations
 
@@ -91,14 +92,17 @@ def solve_worker(problem: str, heuristic: str | None) -> None:
     """What ``ocplan solve --optimal`` does with symmetry wired in; prints JSON."""
     from ocplan import api
     from ocplan.search import solve_task
+    from ocplan.search.orbit import solve_optimal
     from ocplan.search.symmetry import symmetric_instantiate
 
     t0 = time.perf_counter()
     dom, prob, _, _ = api.load(None, problem)
     task = symmetric_instantiate(api._unit_costs_without_metric(dom, prob), prob)
     t1 = time.perf_counter()
-    h = heuristic or "blind"
-    result = solve_task(task, search="astar", heuristic=h)
+    if heuristic:
+        result = solve_task(task, search="astar", heuristic=heuristic)
+    else:
+        result = solve_optimal(task)
     t2 = time.perf_counter()
     stats = {"instantiate_s": round(t1 - t0, 3), "search_s": round(t2 - t1, 3),
              "expanded": result.stats.expanded, "generated": result.stats.generated,

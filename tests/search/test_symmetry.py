@@ -214,3 +214,18 @@ def test_plain_solve_does_not_import_networkx():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "False"
+
+
+def test_solve_optimal_blind_phase_then_lmcut():
+    from ocplan.search.orbit import solve_optimal
+
+    dom, prob = problem("logistics00/p01.pddl")
+    task = symmetric_instantiate(dom, prob)
+    quick = solve_optimal(task)  # small space: blind A* finishes within its cap
+    assert quick.config["phase"] == "blind" and quick.status is Status.SOLVED_OPTIMALLY
+    capped = solve_optimal(task, blind_states=500)
+    assert capped.config["phase"] == "lmcut after blind"
+    assert capped.status is Status.SOLVED_OPTIMALLY
+    assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
+    assert capped.stats.extra["blind_phase_expanded"] > 0
+    assert_valid(dom, prob, task, capped)
