@@ -269,3 +269,41 @@ def test_relevance_pruning_keeps_only_useful_operators():
     assert pruned.stats.operators == len(pruned.operators)
     assert all(f[0] != "painted" for f in pruned.facts)
     assert optimal_plan(pruned)[0] == optimal_plan(full)[0] == 3
+
+
+def test_schema_without_parameters_or_preconditions():
+    d = domain([schema("start", "", [], ["on"]), schema("stop", "", ["on"], ["off"], ["on"])])
+    task = instantiate(d, problem("", [], ["off"]))
+    assert op_names(task) == ["(start)", "(stop)"]
+    assert optimal_plan(task)[0] == 2
+
+
+def test_empty_goal_is_satisfied_initially():
+    d = domain([schema("start", "", [], ["on"])])
+    task = instantiate(d, problem("a", [], []))
+    assert task.goal == () and task.is_goal(task.init)
+
+
+def test_objects_declared_twice_merge_their_types():
+    d = domain([schema("a", "?x - t1", [], ["p ?x"]), schema("b", "?x - t2", [], ["q ?x"])],
+               typedefs=types("t1", "t2"), constants="o - t1")
+    p = problem("o - t2", [], ["p o"])
+    assert op_names(instantiate(d, p)) == ["(a o)", "(b o)"]
+
+
+def test_prune_irrelevant_keeps_negative_goals_reachable():
+    # (not (lit a)) needs the operator that deletes (lit a), which needs (lit a)
+    d = domain([schema("on", "?x", ["switch ?x"], ["lit ?x"]),
+                schema("off", "?x", ["lit ?x"], ["dark ?x"], ["lit ?x"])])
+    p = problem("a b", ["switch a", "switch b", "lit a"], ["not lit a"])
+    task = instantiate(d, p, prune_irrelevant=True)
+    assert op_names(task) == ["(on a)", "(off a)"]
+    assert optimal_plan(task)[0] == 1
+
+
+def test_stats_as_dict():
+    d, p = blocks_task(3)
+    stats = instantiate(d, p).stats.as_dict()
+    assert set(stats) == {"facts", "operators", "reachable_operators", "mutex_operators",
+                          "no_effect_operators", "static_atoms", "instantiate_s"}
+    assert stats["operators"] == 18
