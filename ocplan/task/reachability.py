@@ -7,8 +7,9 @@ queue of newly reached atoms drives a fix point: when an atom is taken from
 the queue it *triggers* every action schema with a positive precondition on
 its predicate; the atom binds that precondition and the schema's other
 positive preconditions are joined against the atoms processed so far.  Each
-complete binding that passes the checks (types, statics, equality) is a
-reachable ground action; its add effects are queued.  A binding is found when
+complete binding that passes the checks (types, statics, equality, and the
+mutex precondition pairs of proved invariants, ``ocplan.task.invariants``)
+is a reachable ground action; its add effects are queued.  A binding is found when
 the last of its precondition atoms is processed, so nothing is enumerated
 twice on purpose; the few duplicates (an atom matching two preconditions) are
 filtered by a per-schema set.
@@ -22,7 +23,10 @@ Everything inside the join works on plain tuples and lists:
 * A compiled precondition or effect is ``(predicate, slots)``.
 * A join *plan* is a list of steps; each step enumerates candidates for some
   still-unbound slots and then runs its *filters*, the checks whose slots have
-  all become bound.
+  all become bound.  The order is greedy: fully bound atoms (pure checks)
+  first, then the atom with the most bound arguments, statics before
+  fluents.  Parameters in no positive precondition come last, bound by an
+  equality or enumerated over their type's objects.
 
 The input is the small normalized form built by ``ocplan.task.instantiate``
 (``LiftedAction``), not the AST, so this module knows nothing about PDDL
