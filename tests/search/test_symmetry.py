@@ -219,11 +219,11 @@ def test_plain_solve_does_not_import_networkx():
 def test_solve_optimal_blind_phase_then_lmcut():
     from ocplan.search.orbit import solve_optimal
 
-    dom, prob = problem("logistics00/p01.pddl")
+    dom, prob = problem("blocks/p02.pddl")  # no symmetry: the plain searches run
     task = symmetric_instantiate(dom, prob)
     quick = solve_optimal(task)  # small space: blind A* finishes within its cap
     assert quick.config["phase"] == "blind" and quick.status is Status.SOLVED_OPTIMALLY
-    capped = solve_optimal(task, blind_states=500)
+    capped = solve_optimal(task, blind_states=300)  # checked every 256 expansions
     assert capped.config["phase"] == "lmcut after blind"
     assert capped.status is Status.SOLVED_OPTIMALLY
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
