@@ -67,20 +67,20 @@ def lifted_candidates(actions: list[LiftedAction]) -> list[Group]:
         for c in range(n):
             queue.append(frozenset([(p, tuple(i for i in range(n) if i != c))]))
     seen = set(queue)
-    proven: list[Group] = []
+    passing: list[Group] = []
     head = 0
     while head < len(queue):
         group = queue[head]
         head += 1
         failure = _first_failure(group, actions)
         if failure is None:
-            proven.append(group)
+            passing.append(group)
             continue
         for refined in _refinements(group, *failure):
             if refined not in seen and len(seen) < MAX_CANDIDATES:
                 seen.add(refined)
                 queue.append(refined)
-    return [g for g in proven if _useful(g, actions)]
+    return [g for g in passing if _useful(g, actions)]
 
 
 def _key(part_positions: tuple[int, ...], slots: tuple[int, ...]) -> tuple[int, ...]:
@@ -136,7 +136,7 @@ def initially_true(group: Group, init: set) -> bool:
         positions = parts.get(atom[0])
         if positions is None:
             continue
-        key = (tuple(atom[1 + p] for p in positions))
+        key = tuple(atom[1 + p] for p in positions)
         if key in seen:
             return False
         seen.add(key)
