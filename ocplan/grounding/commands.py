@@ -26,6 +26,31 @@ def _progress(total: int, label: str, enabled: bool = True) -> Iterator[Callable
         yield bar.update
 
 
+def _model_options(f):
+    """Options for the paper's parameters (defaults: the paper's, n_c and sigma0 tuned)."""
+    options = [
+        click.option("--thr-dens", type=float, default=None, help="Gaussian generation threshold [5e-4]."),
+        click.option("--thr-delta", type=float, default=None, help="Confidence threshold: ask below it [0.7]."),
+        click.option("--thr-prob", type=float, default=None, help="Probability threshold of true/false [0.8]."),
+        click.option("--v-z", type=float, default=None, help="V_z as a fraction of V_T [1e-9]."),
+        click.option("--n-c", type=float, default=None, help="Samples needed for confidence [0.005, calibrated]."),
+        click.option("--sigma0", type=float, default=None, help="Std of a new Gaussian, in range units."),
+    ]
+    for option in reversed(options):
+        f = option(f)
+    return f
+
+
+def _params(thr_dens, thr_delta, thr_prob, v_z, n_c, sigma0):
+    estimator = {k: v for k, v in (("thr_dens", thr_dens), ("sigma0", sigma0)) if v is not None}
+    predicate = {
+        k: v
+        for k, v in (("thr_confidence", thr_delta), ("thr_prob", thr_prob), ("v_z", v_z), ("n_c", n_c))
+        if v is not None
+    }
+    return estimator, predicate
+
+
 @click.command("grounding")
 @click.option("--scenarios", type=click.IntRange(min=2), default=150, show_default=True, help="Number of random scenes.")
 @click.option("--sequences", type=click.IntRange(min=1), default=10, show_default=True,
@@ -34,7 +59,10 @@ def _progress(total: int, label: str, enabled: bool = True) -> Iterator[Callable
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Output directory.")
 @click.option("--methods", default="gmm,kde", show_default=True, help="Comma-separated: gmm, kde.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
-def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, no_progress: bool) -> None:
+@click.option("--force", is_flag=True, help="Replace the result files of an earlier run.")
+@_model_options
+def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, no_progress: bool,
+                         force: bool, **params) -> None:
     """The paper's symbol-grounding experiment: online GMM against KDE.
 
     Writes OUT/curves.csv and OUT/curves.png (performance index, ratio of
@@ -48,7 +76,9 @@ def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str
     chosen = tuple(m.strip() for m in methods.split(",") if m.strip())
     total = len(chosen) * sequences * scenarios + 1
     with _progress(total, "grounding experiment", not no_progress) as advance:
-        result = run_grounding_experiment(scenarios, sequences, seed, out_dir, chosen, progress=advance)
+        estimator, predicate = _params(**params)
+        result = run_grounding_experiment(scenarios, sequences, seed, out_dir, chosen, gmm_params=estimator,
+                                          predicate_params=predicate, progress=advance, force=force)
     click.echo(result.summary())
 
 
@@ -63,12 +93,19 @@ def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str
               help="online: ask the oracle only when unsure (the paper's loop); batch: learn every label.")
 @click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False), help="Models file to write (JSON).")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
-def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, out_file: str, no_progress: bool) -> None:
+@click.option("--force", is_flag=True, help="Replace an existing models file.")
+@_model_options
+def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, out_file: str, no_progress: bool,
+                    force: bool, **params) -> None:
     """Train predicate models on simulated PyBullet scenes, the geometric oracle as teacher."""
     from ocplan.grounding.train import train_grounding as train
 
     with _progress(scenes, "training", not no_progress) as advance:
-        result = train(kind, scenes, seed, method, mode, out_file, progress=advance)
+        estimator, predicate = _params(**params)
+        if method == "kde":
+            estimator = {}  # thr_dens and sigma0 are GMM parameters
+        result = train(kind, scenes, seed, method, mode, out_file, progress=advance,
+                       estimator_params=estimator, predicate_params=predicate, force=force)
     click.echo(result.summary())
 
 
@@ -79,7 +116,12 @@ def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, o
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
               help="Problem file to write (default: print it).")
 @click.option("--name", default=None, help="Problem name (default: from the scene file name).")
-def ground(scene_file: str, models_file: str, out_file: str | None, name: str | None) -> None:
+@click.option("--ask-oracle", is_flag=True,
+              help="Answer the queries the models are unsure about with the geometric oracle "
+                   "(contacts computed in PyBullet) instead of n+/(n+ + n-) >= 0.5.")
+@click.option("--force", is_flag=True, help="Replace an existing --out file not written by `ocplan ground`.")
+def ground(scene_file: str, models_file: str, out_file: str | None, name: str | None, ask_oracle: bool,
+           force: bool) -> None:
     """Write the object-centered (oc domain) planning problem of a scene.
 
     The initial state comes from the trained models: (oc F x y) for every face
@@ -88,11 +130,17 @@ def ground(scene_file: str, models_file: str, out_file: str | None, name: str | 
     """
     from ocplan.grounding.ground import run_ground
 
-    result = run_ground(scene_file, models_file, out_file, name)
+    teacher = None
+    if ask_oracle:
+        from ocplan.grounding.oracle import GeometricOracle
+
+        teacher = GeometricOracle()
+    result = run_ground(scene_file, models_file, out_file, name, teacher, force)
     if out_file is None:
         click.echo(result.text, nl=False)
     else:
         click.echo(f"wrote {out_file}", err=True)
     if result.state.unsure:
-        click.echo(f"warning: {len(result.state.unsure)} queries were not confident; decided by P+ >= 0.5 "
+        how = "asked the geometric oracle" if ask_oracle else "decided by n+/(n+ + n-) >= 0.5"
+        click.echo(f"note: {len(result.state.unsure)} queries were not confident; {how} "
                    "(listed in the problem's header)", err=True)

@@ -165,11 +165,14 @@ def run_grounding_experiment(
     predicate_params: Mapping[str, Any] | None = None,
     progress: Callable[[int], None] | None = None,
     plot: bool = True,
+    force: bool = False,
 ) -> GroundingExperimentResult:
     """Run the online and batch experiments; write the result files into ``out`` when given.
 
     ``progress(n)`` is called with the number of scenario steps just done
     (total = len(methods) * sequences * scenarios, plus one step for the batch part).
+    Result files that exist already are not replaced unless ``force``: the run
+    stops before it starts, naming the file.
     """
     if scenarios < 2:
         raise InputError("--scenarios must be at least 2")
@@ -186,7 +189,16 @@ def run_grounding_experiment(
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             raise InputError("--out exists and is not a directory", source=str(out_dir))
-        out_dir.mkdir(parents=True, exist_ok=True)
+        if not force:
+            names = ["curves.csv", "curves.png", "confusion.csv", "confusion.md"]
+            names += [f"models-{m}.json" for m in methods]
+            for name in names:
+                if (out_dir / name).exists():
+                    raise InputError("exists from an earlier run; not overwritten (use --force)", source=str(out_dir / name))
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise InputError(f"cannot create the output directory: {e.strerror}", source=str(out_dir)) from None
 
     scenes = list(scene_stream("paper", seed, scenarios))
     oracle = GeometricOracle()

@@ -12,8 +12,8 @@ For the oc domain (domains/oc/domain.pddl, conventions in domains/README.md):
 * the static ``(isopposite F G)`` facts.
 
 The goal is the paper's tower: blocks in name order a-b-...-tabler, aligned.
-Queries the models are not confident about are decided by P+ >= 0.5 (or by a
-teacher when one is given) and listed in the problem's header comment.
+Queries the models are not confident about are decided by n+/(n+ + n-) >= 0.5
+(or by a teacher when one is given) and listed in the problem's header comment.
 """
 from __future__ import annotations
 
@@ -77,11 +77,29 @@ def ground_scene(scene: Scene, grounder: SymbolGrounder, teacher: Teacher | None
             raise InputError("the scene has an object named 'air', which is the abstract 'nothing' object")
         if not _name_ok(obj.name):
             raise InputError(f"object name {obj.name!r} is not a PDDL name (lower-case letters, digits, - and _)")
+    if not any(o.kind not in (TABLE_KIND, HAND) and o.name != HAND for o in scene.objects):
+        raise InputError("the scene has no block to plan for")
+    if scene.get("tabler") is None:
+        raise InputError("the goal tower stands on 'tabler', but the scene has no table part of that name")
+    true_atoms, unsure = grounder.abstract_with_unsure(scene, teacher)
+    state = state_from_atoms(scene, true_atoms)
+    state.unsure = unsure
+    return state
+
+
+def reference_state(scene: Scene, teacher: Teacher) -> GroundedState:
+    """The oc facts a teacher (e.g. the geometric oracle) gives for a scene: the ground truth."""
+    names = [o.name for o in scene.objects]
+    atoms = {(f, x, y) for f in FACES for x in names for y in names if x != y and teacher(scene, f, x, y)}
+    if HAND in names:
+        atoms |= {("in", HAND, y) for y in names if y != HAND and teacher(scene, "in", HAND, y)}
+    return state_from_atoms(scene, frozenset(atoms))
+
+
+def state_from_atoms(scene: Scene, true_atoms: frozenset) -> GroundedState:
+    """oc facts and the tower goal from the true (predicate, x, y) atoms of a scene."""
     tables = sorted(o.name for o in scene.objects if o.kind == TABLE_KIND)
     blocks = sorted(o.name for o in scene.objects if o.kind not in (TABLE_KIND, HAND) and o.name != HAND)
-    if not blocks:
-        raise InputError("the scene has no block to plan for")
-    true_atoms, unsure = grounder.abstract(scene, teacher)
     touching: dict[tuple[str, str], list[str]] = {}
     for predicate, x, y in sorted(true_atoms):
         touching.setdefault((predicate, x), []).append(y)
@@ -100,21 +118,24 @@ def ground_scene(scene: Scene, grounder: SymbolGrounder, teacher: Teacher | None
                 facts.append(f"(oc {face} {x} {y})")
         if x not in held:
             facts.append(f"(force {x} {up_face(scene.get(x))})")
-    if "tabler" not in tables:
-        raise InputError("the goal tower stands on 'tabler', but the scene has no table part of that name")
     below = blocks[1:] + ["tabler"]
     goal = [f"(oc under {x} {y}) (oc on {y} {x})" for x, y in zip(blocks, below)]
-    return GroundedState(blocks, tables, facts, goal, unsure)
+    return GroundedState(blocks, tables, facts, goal)
 
 
-def problem_text(state: GroundedState, name: str, scene_source: str) -> str:
+def problem_text(state: GroundedState, name: str, scene_source: str, asked: bool = False) -> str:
     header = [
-        f"; Object-centered initial state grounded by `ocplan ground` from {scene_source}.",
+        f"{HEADER} from {scene_source}.",
         f"; Goal: the tower {'-'.join(state.blocks)}-tabler, aligned.",
     ]
     if state.unsure:
-        header.append(f"; {len(state.unsure)} queries were not confident (decided by P+ >= 0.5):")
-        header += [f";   {e.atom[0]}({e.atom[1]}, {e.atom[2]}) P+={e.p_true:.2f} confidence={e.confidence:.2f}" for e in state.unsure]
+        how = "answered by the teacher" if asked else "decided by n+/(n+ + n-) >= 0.5"
+        header.append(f"; {len(state.unsure)} queries were not confident ({how}):")
+        header += [
+            f";   {e.atom[0]}({e.atom[1]}, {e.atom[2]}) P+={e.p_true:.2f} confidence={e.confidence:.2f} "
+            f"n+/(n+ + n-)={e.posterior:.2f}"
+            for e in state.unsure
+        ]
     objects = [f"    {' '.join(state.blocks)} - block"]
     if state.tables:
         objects.append(f"    {' '.join(state.tables)} - table")
@@ -134,6 +155,17 @@ def problem_text(state: GroundedState, name: str, scene_source: str) -> str:
     return "\n".join(header + body) + "\n"
 
 
+HEADER = "; Object-centered initial state grounded by `ocplan ground`"
+
+
+def _written_by_us(path: Path) -> bool:
+    try:
+        with path.open("r", errors="replace") as fh:
+            return fh.read(len(HEADER)) == HEADER
+    except OSError:
+        return False
+
+
 @dataclass
 class GroundResult:
     out: Path | None
@@ -147,8 +179,12 @@ def run_ground(
     out: str | Path | None = None,
     name: str | None = None,
     teacher: Teacher | None = None,
+    force: bool = False,
 ) -> GroundResult:
-    """Ground a scene file with a models file; write the problem to ``out`` (if given)."""
+    """Ground a scene file with a models file; write the problem to ``out`` (if given).
+
+    ``out`` may replace an earlier output of ``ocplan ground``; any other existing
+    file (above all the inputs) is left alone unless ``force``."""
     scene_path, models_path = Path(scene_path), Path(models_path)
     scene = load_scene(scene_path)
     grounder = load_models(models_path)
@@ -159,12 +195,14 @@ def run_ground(
                 raise InputError("--out is one of the input files; refusing to overwrite it", source=str(out))
         if out.is_dir():
             raise InputError("--out is a directory; give a file name", source=str(out))
+        if out.exists() and not force and not _written_by_us(out):
+            raise InputError("exists and was not written by `ocplan ground`; not overwritten (use --force)", source=str(out))
     stem = scene_path.name.split(".")[0].lower()
     problem_name = name or (re.sub(r"[^a-z0-9_-]", "-", stem) if stem else "grounded")
     if not problem_name[0].isalpha():
         problem_name = "p-" + problem_name
     state = ground_scene(scene, grounder, teacher, str(models_path))
-    text = problem_text(state, problem_name, scene_path.name)
+    text = problem_text(state, problem_name, scene_path.name, teacher is not None)
     if out is not None:
         try:
             out.write_text(text)

@@ -91,6 +91,7 @@ class Estimate:
     p_true: float
     confidence: float
     decision: int  # TRUE, FALSE or ASK
+    posterior: float  # n+ / (n+ + n-), the fallback when nobody can answer an ASK
 
 
 class SymbolGrounder:
@@ -139,17 +140,27 @@ class SymbolGrounder:
         result = []
         for name, (atoms, X) in self.queries(scene).items():
             p, d, dec = self._estimate(name, X)
-            result += [Estimate(a, float(pi), float(di), int(ci)) for a, pi, di, ci in zip(atoms, p, d, dec)]
+            model = self.predicates[name]
+            post = model.posterior(X) if model.is_fitted() else p
+            result += [
+                Estimate(a, float(pi), float(di), int(ci), float(qi)) for a, pi, di, ci, qi in zip(atoms, p, d, dec, post)
+            ]
         return result
 
     def probabilities(self, scene: Scene) -> dict[Atom, float]:
         return {e.atom: e.p_true for e in self.evaluate(scene)}
 
-    def abstract(self, scene: Scene, teacher: Teacher | None = None) -> tuple[frozenset[Atom], list[Estimate]]:
+    def abstract(self, scene: Scene, teacher: Teacher | None = None) -> frozenset[Atom]:
+        """The true atoms of the scene (see ``abstract_with_unsure``)."""
+        return self.abstract_with_unsure(scene, teacher)[0]
+
+    def abstract_with_unsure(self, scene: Scene, teacher: Teacher | None = None) -> tuple[frozenset[Atom], list[Estimate]]:
         """The true atoms of the scene, and the estimates that were not confident.
 
         Unconfident queries go to the teacher when one is given (without learning);
-        otherwise they are decided by P+ >= 0.5 and returned as the second value.
+        otherwise they are decided by the posterior n+/(n+ + n-) >= 0.5 (P+ itself
+        is shrunk towards the prior where experience is thin).  They are returned
+        as the second value.
         """
         true_atoms = set()
         unsure = []
@@ -158,7 +169,7 @@ class SymbolGrounder:
                 true_atoms.add(e.atom)
             elif e.decision == ASK:
                 unsure.append(e)
-                value = teacher(scene, *e.atom) if teacher is not None else e.p_true >= 0.5
+                value = teacher(scene, *e.atom) if teacher is not None else e.posterior >= 0.5
                 if value:
                     true_atoms.add(e.atom)
         return frozenset(true_atoms), unsure
@@ -243,10 +254,21 @@ def make_grounder(
         if rule not in PAIR_RULES:
             raise InputError(f"predicate {name!r}: unknown pair rule {rule!r}")
     params = dict(estimator_params or {})
+    check_settings(method, params, predicate_params)
     factory = functools.partial(METHODS[method], **params)
     models = {name: PredicateModel(model_factory=factory, **predicate_params) for name in predicates}
     specs = {name: PredicateSpec(name, rule) for name, rule in predicates.items()}
     return SymbolGrounder(models, features or FeatureMap(), specs, method, params)
+
+
+def check_settings(method: str, estimator_params: Mapping[str, Any], predicate_params: Mapping[str, Any]) -> None:
+    """Raise InputError for a parameter the estimators would refuse (unknown or out of range)."""
+    try:
+        probe = METHODS[method](**estimator_params)
+        probe.partial_fit(np.zeros((1, 9)))
+        PredicateModel(**predicate_params)._validate_params()
+    except (TypeError, ValueError) as e:
+        raise InputError(f"bad grounding parameter: {e}") from None
 
 
 def save_models(grounder: SymbolGrounder, path: str | Path) -> None:

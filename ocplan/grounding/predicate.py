@@ -136,6 +136,22 @@ class PredicateModel(ParamsMixin):
             delta = n / scale
         return np.clip(p_true, 0.0, 1.0), np.clip(delta, 0.0, 1.0)
 
+    def posterior(self, X: Any) -> np.ndarray:
+        """n+ / (n+ + n-): the Bayes posterior with empirical class priors, no small-sample shrinkage.
+
+        Used to decide queries nobody can answer (no teacher at hand); where both
+        counts vanish it is the prior c.
+        """
+        if not self.is_fitted():
+            raise NotFittedError("PredicateModel: the model has not seen any labelled sample yet")
+        X = check_array(X, self.n_features_in_, "PredicateModel")
+        log_pos = self._log_counts(self.positive_, X)
+        log_neg = self._log_counts(self.negative_, X)
+        both = np.logaddexp(log_pos, log_neg)
+        with np.errstate(invalid="ignore"):
+            post = np.exp(log_pos - both)
+        return np.where(np.isfinite(both), post, self.prior_())
+
     def predict_proba(self, X: Any) -> np.ndarray:
         """Columns (P(false), P(true)), in ``classes_`` order; rows sum to 1."""
         p_true, _ = self.probability_and_confidence(X)

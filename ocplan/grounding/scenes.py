@@ -31,11 +31,13 @@ TIME_STEP = 1.0 / 240.0
 CONTACT_TOLERANCE = 0.004  # metres: closer than this counts as touching
 TABLE_SIZE = (0.30, 0.40, 0.04)
 TABLE_GAP = 0.01  # the table parts do not touch each other
-# The hand: a palm above two fingers; its frame is the centre of that bounding box.
+# The hand: a palm with two fingers hanging below it, open wide enough for every
+# object.  Its frame and its recorded box are the palm's (like a robot's tool
+# frame): the fingers surround what it holds, so they are left out of the state.
 PALM = (0.14, 0.06, 0.02)
 FINGER = (0.01, 0.04, 0.07)
-HAND_SIZE = (PALM[0], PALM[1], PALM[2] + FINGER[2])
-PALM_BOTTOM = HAND_SIZE[2] / 2 - PALM[2]  # z of the palm's underside in the hand frame
+HAND_SIZE = PALM
+PALM_BOTTOM = -PALM[2] / 2  # z of the palm's underside in the hand frame
 
 
 def _pybullet():
@@ -112,11 +114,11 @@ class Simulation:
             half_palm = [s / 2 for s in PALM]
             half_finger = [s / 2 for s in FINGER]
             fx = (PALM[0] - FINGER[0]) / 2
-            fz = HAND_SIZE[2] / 2 - PALM[2] - FINGER[2] / 2
+            fz = PALM_BOTTOM - FINGER[2] / 2
             shape = p.createCollisionShapeArray(
                 [p.GEOM_BOX] * 3,
                 halfExtents=[half_palm, half_finger, half_finger],
-                collisionFramePositions=[[0, 0, HAND_SIZE[2] / 2 - PALM[2] / 2], [-fx, 0, fz], [fx, 0, fz]],
+                collisionFramePositions=[[0, 0, 0], [-fx, 0, fz], [fx, 0, fz]],
                 physicsClientId=c,
             )
         elif obj.shape == "cylinder":
@@ -316,7 +318,7 @@ def _try_paper_scene(rng, p_stack, p_hand) -> Scene | None:
         hand = _hand(rng, x, y, clearance + held_height - PALM_BOTTOM)
         placed.append(_held(movable[held_index], hand))
     else:
-        hand = _hand(rng, x, y, clearance + HAND_SIZE[2] / 2)
+        hand = _hand(rng, x, y, clearance + FINGER[2] - PALM_BOTTOM)
     held = movable[held_index].name if held_index is not None else None
     return _simulate(tables + placed + [hand], {"generator": "paper", "held": held})
 
@@ -410,7 +412,7 @@ def _try_stacking_scene(rng, blocks, p_hand, vary) -> Scene | None:
             hand = _hand(rng, x, y, clearance + world_extent(held)[2] - PALM_BOTTOM)
             placed.append(_held(held, hand))
         else:
-            hand = _hand(rng, x, y, clearance + HAND_SIZE[2] / 2)
+            hand = _hand(rng, x, y, clearance + FINGER[2] - PALM_BOTTOM)
     extra = [hand] if hand is not None else []
     return _simulate(tables + placed + extra, {"generator": "stacking", "held": held.name if held else None})
 

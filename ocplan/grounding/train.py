@@ -87,8 +87,11 @@ def train_grounding(
     progress: Callable[[int], None] | None = None,
     estimator_params: Mapping[str, Any] | None = None,
     predicate_params: Mapping[str, Any] | None = None,
+    force: bool = False,
 ) -> TrainResult:
-    """Train models on ``scenes`` random scenes of ``kind``; save them to ``out`` when given."""
+    """Train models on ``scenes`` random scenes of ``kind``; save them to ``out`` when given.
+
+    An existing ``out`` is not replaced unless ``force``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r} (expected one of {', '.join(MODES)})")
     if scenes < 1:
@@ -96,6 +99,8 @@ def train_grounding(
     out_path = Path(out) if out is not None else None
     if out_path is not None and out_path.is_dir():
         raise InputError("--out is a directory; give a file name", source=str(out_path))
+    if out_path is not None and out_path.exists() and not force:
+        raise InputError("exists; not overwritten (use --force to replace it)", source=str(out_path))
     grounder = new_grounder(kind, method, estimator_params, predicate_params)
     oracle = GeometricOracle()
     queries = instructions = wrong = 0

@@ -75,3 +75,21 @@ def test_bad_arguments_are_input_errors(tmp_path):
     f.write_text("x")
     with pytest.raises(InputError, match="not a directory"):
         run_grounding_experiment(5, 1, out=f)
+
+
+def test_an_earlier_run_is_not_overwritten_without_force(reduced):
+    out, _, _ = reduced
+    before = (out / "curves.csv").read_text()
+    with pytest.raises(InputError, match="earlier run"):
+        run_grounding_experiment(3, 1, out=out)
+    assert (out / "curves.csv").read_text() == before
+
+
+def test_train_grounding_refuses_an_existing_models_file(tmp_path):
+    from ocplan.grounding.train import train_grounding
+
+    path = tmp_path / "m.json"
+    path.write_text("precious")
+    with pytest.raises(InputError, match="not overwritten"):
+        train_grounding("paper", scenes=1, out=path)
+    assert path.read_text() == "precious"

@@ -94,3 +94,18 @@ def test_the_inputs_are_never_overwritten(stacking_models, tmp_path):
     ok = runner.invoke(ground_command, [str(scene), "--models", str(models)])
     assert ok.exit_code == 0
     assert ok.output.lstrip().startswith("; Object-centered initial state")
+
+
+def test_out_replaces_only_its_own_earlier_output(stacking_models, tmp_path):
+    models, _ = stacking_models
+    scene = ROOT / "domains/oc/paper-16.scene.json"
+    out = tmp_path / "p.pddl"
+    run_ground(scene, models, out)
+    run_ground(scene, models, out)  # an earlier `ocplan ground` output may be replaced
+    foreign = tmp_path / "notes.txt"
+    foreign.write_text("my notes\n")
+    with pytest.raises(InputError, match="not overwritten"):
+        run_ground(scene, models, foreign)
+    assert foreign.read_text() == "my notes\n"
+    run_ground(scene, models, foreign, force=True)
+    assert "(define (problem paper-16)" in foreign.read_text()

@@ -94,3 +94,24 @@ def test_untrained_grounder_asks_everything(scenes):
 def test_unknown_method_is_an_input_error():
     with pytest.raises(InputError, match="unknown grounding method"):
         make_grounder(PAPER_PREDICATES, "svm")
+
+
+def test_abstract_returns_the_true_atoms(scenes):
+    oracle = GeometricOracle()
+    g = make_grounder(PAPER_PREDICATES, "gmm", n_c=0.005)
+    for s in scenes[:30]:
+        g.observe(s, oracle)
+    wrong_total = queries = 0
+    for target in scenes[30:40]:
+        estimates = {e.atom: e for e in g.evaluate(target)}
+        truth = {a for a in estimates if oracle(target, *a)}
+        with_teacher = g.abstract(target, oracle)
+        assert isinstance(with_teacher, frozenset)
+        wrong = with_teacher ^ truth
+        # the teacher answers the unsure ones, so only confident inferences can be wrong
+        assert all(estimates[a].decision != ASK for a in wrong)
+        wrong_total += len(wrong)
+        queries += len(estimates)
+        atoms, unsure = g.abstract_with_unsure(target)
+        assert all(e.decision == ASK for e in unsure)
+    assert wrong_total / queries < 0.05
