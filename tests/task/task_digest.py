@@ -30,6 +30,10 @@ def digest(task) -> str:
 def main(ipc_dir: str) -> None:
     d, p = oc_like(4)
     print("oc-like", digest(instantiate(d, p)))
+    paper = HERE.parents[1] / "domains" / "oc"
+    if (paper / "paper-16.pddl").exists():  # the typed paper domain: invariants proved on schemas
+        dom = parse_domain_file(paper / "domain.pddl")
+        print("oc/paper-16", digest(instantiate(dom, parse_problem_file(paper / "paper-16.pddl", dom))))
     for name in IPC_PROBLEMS:
         dom_name, prob = name.split("/")
         dom = parse_domain_file(Path(ipc_dir) / dom_name / "domain.pddl")

@@ -18,6 +18,6 @@ def run(seed: str, ipc_dir: Path) -> str:
 
 def test_same_task_under_different_hash_seeds(ipc_dir):
     first = run("1", ipc_dir)
-    assert len(first.splitlines()) == 7
+    assert len(first.splitlines()) >= 7
     assert run("2", ipc_dir) == first
     assert run("12345", ipc_dir) == first
