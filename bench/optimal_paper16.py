@@ -32,8 +32,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
-FAST_DOWNWARD = (Path(PYTHON).resolve().parent.parent / "lib" / "python3.11" / "site-packages"
-                 / "up_fast_downward" / "downward" / "fast-downward.py")
+
+
+def fast_downward_script() -> Path:
+    """fast-downward.py inside the installed up_fast_downward package."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("up_fast_downward")
+    if spec is None or not spec.submodule_search_locations:
+        sys.exit("up_fast_downward is not installed in this Python")
+    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
 PROBLEMS = ("domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl")
 
 
@@ -57,13 +65,14 @@ def timed(cmd: list[str], cwd: str) -> tuple[float, float, subprocess.CompletedP
 def run_fast_downward(problem: str) -> dict:
     domain = str(Path(problem).parent / "domain.pddl")
     with tempfile.TemporaryDirectory() as tmp:
-        wall, user, proc = timed([PYTHON, str(FAST_DOWNWARD), str(ROOT / domain),
+        wall, user, proc = timed([PYTHON, str(fast_downward_script()), str(ROOT / domain),
                                   str(ROOT / problem), "--search", "astar(blind())"], tmp)
     out = proc.stdout
     length = re.search(r"Plan length: (\d+) step", out)
     expanded = re.findall(r"Expanded (\d+) state", out)
     return {"wall": wall, "user": user, "plan_length": int(length.group(1)) if length else None,
-            "expanded": int(expanded[-1]) if expanded else None, "optimal": bool(length)}
+            "expanded": int(expanded[-1]) if expanded else None, "optimal": bool(length),
+            **({} if length else {"error": (proc.stderr or out)[-500:]})}
 
 
 def run_ocplan(problem: str, mode: str, heuristic: str | None) -> dict:
