@@ -13,7 +13,7 @@ from typing import Any
 
 from ocplan.errors import InputError
 from ocplan.search.astar import astar_search
-from ocplan.search.bfs import breadth_first_search, uniform_cost_search
+from ocplan.search.bfs import breadth_first_search, uniform_cost_search, uniform_costs
 from ocplan.search.budget import Budget, ProgressCallback
 from ocplan.search.gbfs import greedy_best_first_search
 from ocplan.search.heuristics import (
@@ -179,9 +179,17 @@ def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, wei
         return orbit_astar_search(task, h, budget, successors)
     if search == "bfs":
         return breadth_first_search(task, budget, successors)
-    if search == "ucs" or (search in ("astar", "wastar") and isinstance(h, BlindHeuristic)):
+    if search in ("astar", "wastar") and isinstance(h, BlindHeuristic):
         # Blind A* orders by g (+ a constant off the goal): uniform-cost search
-        # is the same order without a heuristic call per state.
+        # is the same order without a heuristic call per state, and with equal
+        # positive costs breadth-first search is optimal too and needs no heap.
+        if uniform_costs(task):
+            result = breadth_first_search(task, budget, successors)
+        else:
+            result = uniform_cost_search(task, budget, successors)
+        result.stats.extra["algorithm"] = "bfs" if uniform_costs(task) else "ucs"
+        return result
+    if search == "ucs":
         return uniform_cost_search(task, budget, successors)
     assert h is not None
     if search in ("astar", "wastar"):
