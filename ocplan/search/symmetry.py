@@ -154,6 +154,12 @@ def _colour_graph(domain: Domain, problem: Problem):
     index = {name: i for i, name in enumerate(objects)}
     fixed = _schema_constants(domain)
     static, mentioned = _static_predicates(domain)
+    # A static predicate the goal names decides whether the goal can hold: keep it.
+    goal_preds = {(lit.atom if isinstance(lit, Not) else lit).predicate
+                  for lit in literals(problem.goal)}
+    changed = {a.predicate for s in domain.schemas for a in (*s.add, *s.delete)}
+    static = static | (goal_preds - changed)
+    mentioned = mentioned | goal_preds
     colour_key: list = [("object", types[o], o if o in fixed else "") for o in objects]
     adj: list[list] = [[] for _ in objects]
 
