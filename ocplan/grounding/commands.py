@@ -118,7 +118,7 @@ def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, o
 @click.option("--name", default=None, help="Problem name (default: from the scene file name).")
 @click.option("--ask-oracle", is_flag=True,
               help="Answer the queries the models are unsure about with the geometric oracle "
-                   "(contacts computed in PyBullet) instead of n+/(n+ + n-) >= 0.5.")
+                   "(contacts computed in PyBullet) instead of decoding them from both directions of each contact.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file not written by `ocplan ground`.")
 def ground(scene_file: str, models_file: str, out_file: str | None, name: str | None, ask_oracle: bool,
            force: bool) -> None:
@@ -141,6 +141,6 @@ def ground(scene_file: str, models_file: str, out_file: str | None, name: str | 
     else:
         click.echo(f"wrote {out_file}", err=True)
     if result.state.unsure:
-        how = "asked the geometric oracle" if ask_oracle else "decided by n+/(n+ + n-) >= 0.5"
+        how = "asked the geometric oracle" if ask_oracle else "decoded from both directions of each contact"
         click.echo(f"note: {len(result.state.unsure)} queries were not confident; {how} "
                    "(listed in the problem's header)", err=True)

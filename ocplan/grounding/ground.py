@@ -12,8 +12,9 @@ For the oc domain (domains/oc/domain.pddl, conventions in domains/README.md):
 * the static ``(isopposite F G)`` facts.
 
 The goal is the paper's tower: blocks in name order a-b-...-tabler, aligned.
-Queries the models are not confident about are decided by n+/(n+ + n-) >= 0.5
-(or by a teacher when one is given) and listed in the problem's header comment.
+Queries the models are not confident about are answered by a teacher when one
+is given, else decoded with the symmetry of contacts (``decode_contacts``); they
+are listed in the problem's header comment.
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from pathlib import Path
 from ocplan.errors import InputError
 from ocplan.grounding.features import quaternion_to_matrix
 from ocplan.grounding.grounder import Estimate, SymbolGrounder, Teacher, load_models
+from ocplan.grounding.predicate import ASK, FALSE, TRUE
 from ocplan.grounding.relations import AIR, FACE_AXIS, FACES, HAND, OPPOSITE
 from ocplan.scene import Scene, load_scene
 
@@ -81,10 +83,46 @@ def ground_scene(scene: Scene, grounder: SymbolGrounder, teacher: Teacher | None
         raise InputError("the scene has no block to plan for")
     if scene.get("tabler") is None:
         raise InputError("the goal tower stands on 'tabler', but the scene has no table part of that name")
-    true_atoms, unsure = grounder.abstract_with_unsure(scene, teacher)
+    if teacher is not None:
+        true_atoms, unsure = grounder.abstract_with_unsure(scene, teacher)
+    else:
+        estimates = grounder.evaluate(scene)
+        true_atoms = decode_contacts(estimates)
+        unsure = [e for e in estimates if e.decision == ASK]
     state = state_from_atoms(scene, true_atoms)
     state.unsure = unsure
     return state
+
+
+def decode_contacts(estimates: list[Estimate]) -> frozenset:
+    """True atoms from estimates when no teacher can answer the unsure ones.
+
+    Contacts are symmetric and sit on one face: if y touches a face of x, x
+    touches a face of y.  So a pair is in contact when a face model of either
+    direction is confidently true, or, with no confident answer either way, when
+    the best P+ of either direction is at least 0.5.  A pair in contact gets, in
+    each direction, its confidently true faces, else the face of highest P+.
+    """
+    by_pair: dict[tuple[str, str], list[Estimate]] = {}
+    atoms = set()
+    for e in estimates:
+        predicate, x, y = e.atom
+        if predicate in FACES:
+            by_pair.setdefault((x, y), []).append(e)
+        elif e.decision == TRUE or (e.decision == ASK and e.p_true >= 0.5):
+            atoms.add(e.atom)
+    for (x, y), faces in by_pair.items():
+        back = by_pair.get((y, x), [])
+        both = faces + back
+        confident_true = any(e.decision == TRUE for e in both)
+        confident_false = all(e.decision == FALSE for e in both)
+        if confident_false:
+            continue
+        if not confident_true and max(e.p_true for e in both) < 0.5:
+            continue
+        sure = [e.atom for e in faces if e.decision == TRUE]
+        atoms.update(sure or [max(faces, key=lambda e: e.p_true).atom])
+    return frozenset(atoms)
 
 
 def reference_state(scene: Scene, teacher: Teacher) -> GroundedState:
@@ -129,7 +167,7 @@ def problem_text(state: GroundedState, name: str, scene_source: str, asked: bool
         f"; Goal: the tower {'-'.join(state.blocks)}-tabler, aligned.",
     ]
     if state.unsure:
-        how = "answered by the teacher" if asked else "decided by n+/(n+ + n-) >= 0.5"
+        how = "answered by the teacher" if asked else "decoded from both directions of each contact"
         header.append(f"; {len(state.unsure)} queries were not confident ({how}):")
         header += [
             f";   {e.atom[0]}({e.atom[1]}, {e.atom[2]}) P+={e.p_true:.2f} confidence={e.confidence:.2f} "

@@ -109,3 +109,21 @@ def test_out_replaces_only_its_own_earlier_output(stacking_models, tmp_path):
     assert foreign.read_text() == "my notes\n"
     run_ground(scene, models, foreign, force=True)
     assert "(define (problem paper-16)" in foreign.read_text()
+
+
+def test_decoding_uses_both_directions_of_a_contact():
+    from ocplan.grounding.ground import decode_contacts
+    from ocplan.grounding.grounder import Estimate
+    from ocplan.grounding.predicate import ASK, FALSE, TRUE
+    from ocplan.grounding.relations import FACES
+
+    def est(face, x, y, p, decision):
+        return Estimate((face, x, y), p, 1.0, decision, p)
+
+    # b's side is unsure (best P+ 0.3 on "under"), but tablel is sure that b is on it
+    estimates = [est(f, "b", "tablel", 0.3 if f == "under" else 0.05, ASK) for f in FACES]
+    estimates += [est(f, "tablel", "b", 0.95 if f == "on" else 0.0, TRUE if f == "on" else FALSE) for f in FACES]
+    # a pair nobody believes in: unsure with low P+ on both sides
+    estimates += [est(f, "a", "c", 0.1, ASK) for f in FACES] + [est(f, "c", "a", 0.0, FALSE) for f in FACES]
+    atoms = decode_contacts(estimates)
+    assert atoms == {("under", "b", "tablel"), ("on", "tablel", "b")}
