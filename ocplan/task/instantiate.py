@@ -104,6 +104,7 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     # Invariants proved on the schemas let the join itself skip bindings whose
     # preconditions are mutex; the others wait for the ground check below.
     groups: list = []
+    proven: list = []
     if prune_mutex:
         initial = set(init_atoms)
         groups = [g for g in lifted_candidates(lifted) if initially_true(g, initial)]
@@ -112,6 +113,20 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
             lifted = [dataclasses.replace(a, mutex=mutex_filters(proven, a)) for a in lifted]
         groups = [g for g in groups if g not in proven]
     result = explore(lifted, init_atoms, static_preds, complete_preds)
+    if groups:
+        # Every operator applicable in a reachable state is among the relaxed-
+        # reachable ones, so the values each parameter takes there are a sound,
+        # often much finer, "type" for the proof: in an untyped domain it can
+        # show that a location is never `air`.  A second, filtered join pays
+        # off when that proves more.
+        observed = [dataclasses.replace(a, param_types=_observed_values(a, found))
+                    for a, found in zip(lifted, result.actions)]
+        more = [g for g in groups if lifted_proof(g, observed)]
+        if more:
+            proven += more
+            groups = [g for g in groups if g not in more]
+            lifted = [dataclasses.replace(a, mutex=mutex_filters(proven, a)) for a in lifted]
+            result = explore(lifted, init_atoms, static_preds, complete_preds)
     static_init = {a for a in init_atoms if a[0] in static_preds}
 
     goal, goal_neg, goal_only = _goal(problem, result.atoms, static_preds, static_init)
@@ -296,6 +311,15 @@ def _lift(schema: Schema, typing: _TypeTable, static_preds: frozenset) -> Lifted
         add=_unique(add),
         delete=_unique(delete),
     )
+
+
+def _observed_values(action: LiftedAction, found: set) -> tuple:
+    """Per parameter, the objects it takes in the reachable ground actions."""
+    values: list[set] = [set() for _ in range(action.n_params)]
+    for args in found:
+        for v, a in zip(values, args):
+            v.add(a)
+    return tuple(frozenset(v) for v in values)
 
 
 def _unique(items: list) -> tuple:

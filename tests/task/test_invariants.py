@@ -40,7 +40,7 @@ def test_oc_like_prunes_the_face_touching_two_things():
     pruned = instantiate(d, p)
     assert len(full.operators) == 27378
     assert len(pruned.operators) == pruned.stats.operators == 18240
-    assert pruned.stats.mutex_operators == 27378 - 18240
+    assert pruned.stats.reachable_operators == 18240  # pruned inside the join
     # facts only the pruned operators could reach are gone too
     assert set(pruned.facts) < set(full.facts) and (full.n_facts, pruned.n_facts) == (281, 263)
     kept = {str(o) for o in pruned.operators}
@@ -164,13 +164,17 @@ def test_groups_proved_on_schemas_pass_the_ground_check(seed):
     assert all(alive), [sorted(g) for g, ok in zip(proven, alive) if not ok]
 
 
-def test_untyped_oc_like_needs_the_ground_check():
-    # (oc f x air) and (oc f x ?loc) may be one atom (?loc = air), so the
-    # schema-level proof fails and the ground check does the work
+def test_untyped_oc_like_is_proved_with_observed_values():
+    # With declared types only, (oc f x air) and (oc f x ?loc) may be one atom
+    # (?loc = air), so the schema-level proof fails; the values ?loc takes in
+    # the relaxed-reachable actions (never air) prove it, and the second join
+    # prunes inside the join.
     proven, _ = lifted_vs_ground(*oc_like(2))
     assert not any(("oc", (0, 1)) in g for g in proven)
     task = instantiate(*oc_like(2))
-    assert task.stats.mutex_operators > 0
+    assert (len(task.operators), task.stats.reachable_operators, task.stats.mutex_operators) == (
+        4800, 4800, 0)
+    assert len(instantiate(*oc_like(2), prune_mutex=False).operators) == 7650
 
 
 ROOT = Path(__file__).resolve().parents[2]
