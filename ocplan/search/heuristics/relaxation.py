@@ -518,34 +518,123 @@ def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
     return hff_masks
 
 
+def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
+    """As ``_hff_mask_functions``, but each subgoal's achiever is FF's: among the
+    achievers applicable in R(k-1), the one of least difficulty (the sum of its
+    preconditions' first layers).
+
+    hFF for unit costs on bitmasks, as in FF: relaxed layers R0 = s, R1, ...
+    until the goals hold, then the relaxed plan backwards, layer by layer: each
+    open subgoal first reached at layer k gets an achiever applicable in R(k-1),
+    whose preconditions become subgoals at their own first layers.
+    Returns ``state -> (h, plan, preferred)``; preferred = the plan's operators
+    chosen at layer 1 (their positive preconditions hold in the state)."""
+    add_of: list[list[int]] = [[] for _ in range(task.n_facts)]
+    for o, adds in enumerate(rt.adds):
+        for a in adds:
+            add_of[a].append(o)
+    # Achievers with fewer preconditions first (a cheap stand-in for FF's difficulty).
+    achievers = [tuple(sorted(x, key=lambda o: (rt.pre_count[o], o))) for x in add_of]
+
+    def hff_difficulty(state, step=relaxed_step_function(task, rt), gm=task.goal_mask,
+                       achievers=achievers, pre_mask=rt.pre_mask, pre=rt.pre,
+                       not_add=[~m for m in task.add_mask], INF=INF,
+                       zero_levels=[0] * task.n_facts, decode=rt.decode):
+        if (state & gm) == gm:
+            return 0, [], []
+        layers = [state]
+        r = state
+        while True:
+            n = r | step(r)
+            if n == r:
+                return INF, [], []
+            layers.append(n)
+            r = n
+            if (r & gm) == gm:
+                break
+        top = len(layers) - 1
+        new = [0] * (top + 1)
+        subgoals = [0] * (top + 1)
+        level = zero_levels[:]
+        for k in range(1, top + 1):
+            nk = layers[k] & ~layers[k - 1]
+            new[k] = nk
+            subgoals[k] = gm & nk
+            for f in decode(nk):
+                level[f] = k
+        plan: list[int] = []
+        start = 0
+        for k in range(top, 0, -1):
+            goals = subgoals[k]
+            start = len(plan)
+            if not goals:
+                continue
+            below = layers[k - 1]
+            pending = 0
+            while goals:
+                # The lowest open subgoal; its first achiever applicable below.
+                best_d = 1 << 30
+                for a in achievers[(goals & -goals).bit_length() - 1]:
+                    pm = pre_mask[a]
+                    if (below & pm) == pm:
+                        d = 0
+                        for q in pre[a]:
+                            d += level[q]
+                        if d < best_d:
+                            best_d, o = d, a
+                            if not d:
+                                break
+                plan.append(o)
+                goals &= not_add[o]  # o also achieves its other adds at this layer
+                pending |= pre_mask[o]
+            for j in range(1, k):
+                x = pending & new[j]
+                if x:
+                    subgoals[j] |= x
+        # Operators chosen at layer 1 are applicable (positive preconditions);
+        # layer 1 is the last one processed, so they end the plan.
+        return len(plan), plan, plan[start:]
+
+    return hff_difficulty
+
+
 class HFFHeuristic(Heuristic):
     """hFF; its preferred operators are the relaxed plan's operators whose
     (positive) preconditions hold in the state.
 
-    ``variant``: "hadd" (hadd best supporters, as Fast Downward and pyperplan;
-    a bucket queue for small integer costs, else a heap), "masks" (FF's layered
-    graph on bitmasks) or "counters" (the same layers with precondition
-    counters); the layered ones are for unit costs only: they are faster per
-    call but guide the search worse (e.g. storage p06: 1628 eager expansions
-    against 57).  Default: "hadd".
+    ``variant``:
+
+    - "difficulty" (default for unit costs): FF's relaxed planning graph as
+      bitmask layers, achievers of least difficulty (sum of precondition
+      layers), as in FF;
+    - "hadd" (default with action costs): hadd best supporters, as Fast
+      Downward and pyperplan (a bucket queue for small integer costs);
+    - "masks": the bitmask layers with the first applicable achiever (fastest
+      per call, weakest guidance), "counters": layers with precondition counters.
+
+    The layered variants count operators, so they are for unit costs only.
+    Measured in eager GBFS (expansions): storage p06 difficulty 57, hadd 57,
+    masks 1628; depot p03 685 / 232 / 2465; per call difficulty is 2-6x
+    cheaper than hadd.
     """
 
     name = "hff"
     preferred_operators = True
-    VARIANTS = ("masks", "counters", "hadd")
+    VARIANTS = ("masks", "difficulty", "counters", "hadd")
 
     def __init__(self, task: GroundTask, variant: str | None = None) -> None:
         super().__init__(task)
         rt = RelaxedTask(task)
         if variant is None:
-            variant = "hadd"
+            variant = "difficulty" if rt.unit_cost else "hadd"
         if variant not in self.VARIANTS:
             raise ValueError(f"unknown hFF variant {variant!r}")
         if variant != "hadd" and not rt.unit_cost:
             variant = "hadd"  # the layered variants count operators, not costs
         self.variant = variant
-        if variant == "masks":
-            full = _hff_mask_functions(task, rt)
+        if variant in ("masks", "difficulty"):
+            full = (_hff_mask_functions if variant == "masks"
+                    else _hff_difficulty_functions)(task, rt)
 
             def plan_fn(state, full=full):
                 h, plan, _ = full(state)
