@@ -328,8 +328,11 @@ def _plot_curves(path: Path, curves: Mapping[str, MethodCurves]) -> Path:
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("scenario")
         ax.grid(alpha=0.3)
-        if attr != "seconds":
+        if attr in ("performance", "instructions"):
             ax.set_ylim(-0.02, 1.02)
+        elif attr == "misclassifications":  # small ratios: a 0-1 axis would hide their trend
+            top = max(float(np.max(getattr(c, attr).mean(axis=0) + getattr(c, attr).std(axis=0))) for c in curves.values())
+            ax.set_ylim(0.0, max(0.05, 1.1 * top))
     axes[0, 0].legend(loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -14,7 +14,7 @@ After settling, every object's pose is read back from the simulation, and the
 contacts between objects are recorded in ``scene.meta["contacts"]`` as
 ``[x, face_of_x, y, face_of_y]`` (faces in each object's own frame, from the
 contact normals), which the geometric oracle (``oracle.py``) answers from.
-Objects sizes are randomised a little so that no feature is constant.
+Object sizes are randomised a little so that no feature is constant.
 """
 from __future__ import annotations
 
