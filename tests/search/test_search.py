@@ -191,3 +191,32 @@ def test_eager_gbfs_with_preferred_operators():
         assert r.solved == solvable
         r = solve_checked(task, "lazy_gbfs", "hff", preferred=False)
         assert r.solved == solvable
+
+
+class _UnsafePruning:
+    """A heuristic that claims a dead end where there is none (h = inf on every
+    state but the initial one) and says its dead ends are not safe."""
+
+    name = "unsafe"
+    admissible = False
+    safe_dead_ends = False
+    preferred_operators = False
+    preferred_function = None
+
+    def __init__(self, task):
+        self.function = lambda s, init=task.init: 0 if s == init else math.inf
+
+
+@pytest.mark.parametrize("search", ["astar", "gbfs", "lazy_gbfs"])
+def test_unsafe_dead_end_pruning_gives_incomplete_not_unsolvable(search):
+    from ocplan.search.astar import astar_search
+    from ocplan.search.budget import Budget
+    from ocplan.search.gbfs import greedy_best_first_search
+    from ocplan.search.lazy import lazy_greedy_search
+
+    task = grid_task(3)  # the goal is 4 steps away
+    run = {"astar": astar_search, "gbfs": greedy_best_first_search,
+           "lazy_gbfs": lazy_greedy_search}[search]
+    r = run(task, _UnsafePruning(task), Budget())
+    assert r.status is Status.UNSOLVED_INCOMPLETE and r.plan is None
+    assert r.stats.extra["dead_ends"] > 0
