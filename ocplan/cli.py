@@ -124,17 +124,22 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _write_plan_file(path: str, result) -> None:
-    """Write the plan; an existing file is replaced only if it is itself a plan."""
-    from ocplan.pddl.plans import read_plan_file, write_plan_file
+def _may_overwrite_plan_file(path: str) -> bool:
+    """An existing file is replaced only if it is itself a plan (checked before solving)."""
+    from ocplan.pddl.plans import read_plan_file
 
-    overwrite = False
-    if os.path.exists(path):
-        try:
-            read_plan_file(path)
-            overwrite = True
-        except OcplanError:
-            raise InputError("exists and is not a plan file: not overwritten", source=path) from None
+    if not os.path.exists(path):
+        return False
+    try:
+        read_plan_file(path)
+    except OcplanError:
+        raise InputError("exists and is not a plan file: not overwritten", source=path) from None
+    return True
+
+
+def _write_plan_file(path: str, result, overwrite: bool) -> None:
+    from ocplan.pddl.plans import write_plan_file
+
     write_plan_file(path, result.plan.steps, result.cost, result.unit_cost,
                     result.domain_file, result.problem_file, overwrite=overwrite)
 
@@ -173,6 +178,7 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
         raise click.UsageError("--physics needs --validate")
     if weight < 1:
         raise click.UsageError("--weight must be at least 1")
+    overwrite = _may_overwrite_plan_file(plan_file) if plan_file else False
     progress = _Progress(not quiet and not as_json)
     try:
         result = api.solve(problem, domain, search=search, heuristic=heuristic, optimal=optimal,
@@ -186,7 +192,7 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
 
         verdict = validate_solution(result, physics=physics)
     if plan_file and result.plan is not None:
-        _write_plan_file(plan_file, result)
+        _write_plan_file(plan_file, result, overwrite)
 
     code = _STATUS_EXIT[result.status.value]
     if verdict is not None and not verdict.valid:

@@ -57,3 +57,19 @@ def test_usage_errors(args):
     proc = run(*args)
     assert proc.returncode == exitcodes.INPUT_ERROR
     assert "Error" in proc.stderr or "error" in proc.stderr
+
+
+def test_plan_file_never_overwrites_a_non_plan(tmp_path):
+    d = tmp_path / "domain.pddl"
+    d.write_text("(define (domain d) (:predicates (p)) (:action a :parameters () "
+                 ":precondition (and) :effect (p)))")
+    p = tmp_path / "p.pddl"
+    p.write_text("(define (problem p) (:domain d) (:init) (:goal (p)))")
+    before = d.read_text()
+    proc = run("solve", str(p), "--plan-file", str(d))
+    assert proc.returncode == exitcodes.INPUT_ERROR and "not overwritten" in proc.stderr
+    assert d.read_text() == before
+    plan = tmp_path / "p.plan"
+    assert run("solve", str(p), "--plan-file", str(plan)).returncode == 0
+    assert run("solve", str(p), "--plan-file", str(plan)).returncode == 0  # a plan may be replaced
+    assert "(a)" in plan.read_text()
