@@ -43,7 +43,7 @@ DEFAULT_MAX_GROUP = 512
 # (a safety net) and keeps the subgroup found so far: every generator is
 # verified, so that is still sound.
 MAX_REFINEMENTS = 2000
-DETECTION_SECONDS = 5.0
+DETECTION_SECONDS = 2.0
 
 
 @dataclass(frozen=True)
