@@ -127,3 +127,23 @@ def test_decoding_uses_both_directions_of_a_contact():
     estimates += [est(f, "a", "c", 0.1, ASK) for f in FACES] + [est(f, "c", "a", 0.0, FALSE) for f in FACES]
     atoms = decode_contacts(estimates)
     assert atoms == {("under", "b", "tablel"), ("on", "tablel", "b")}
+
+
+def test_a_held_block_grounds_with_the_oracle_answering_the_unsure_queries(stacking_models):
+    from ocplan.grounding.ground import ground_scene, reference_state
+    from ocplan.grounding.grounder import load_models
+    from ocplan.grounding.oracle import GeometricOracle
+    from ocplan.grounding.scenes import scene_stream
+
+    models, _ = stacking_models
+    grounder = load_models(models)
+    oracle = GeometricOracle()
+    held_scenes = [s for s in scene_stream("stacking", 99, 12) if s.meta["held"]][:3]
+    assert held_scenes
+    for scene in held_scenes:
+        held = scene.meta["held"]
+        state = ground_scene(scene, grounder, teacher=oracle)
+        assert set(state.facts) == set(reference_state(scene, oracle).facts)
+        assert f"(in hand {held})" in state.facts
+        assert sum(f.startswith("(oc ") and f.endswith(f" {held} hand)") for f in state.facts) == 1
+        assert not any(f.startswith(f"(force {held} ") for f in state.facts)
