@@ -157,6 +157,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         "total_s": round(t3 - t0, 6),
         "facts": len(task.facts),
         "operators": len(task.operators),
+        **({"reachable_operators": task.stats.reachable_operators,
+            "mutex_pruned_operators": task.stats.mutex_operators} if task.stats else {}),
         "expanded": stats.expanded,
         "generated": stats.generated,
         "evaluated": stats.evaluated,

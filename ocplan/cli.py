@@ -246,8 +246,11 @@ def instantiate_cmd(problem, domain):
 
     t0 = time.perf_counter()
     task = api.instantiate(domain, problem)
-    click.echo(f"facts: {len(task.facts)}\noperators: {len(task.operators)}\n"
-               f"seconds: {time.perf_counter() - t0:.3f}")
+    seconds = time.perf_counter() - t0
+    for key, value in (task.stats.as_dict() if task.stats else {}).items():
+        if key != "instantiate_s":
+            click.echo(f"{key}: {value}")
+    click.echo(f"seconds (parsing included): {seconds:.3f}")
 
 
 @cli.command("parse")
