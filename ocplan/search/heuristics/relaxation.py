@@ -255,8 +255,7 @@ def _hff_bucket_functions(rt: RelaxedTask):
     # One int per operator packs two counters: the precondition cost sum so far
     # above COUNT_BITS, and the preconditions still unreached below; one list
     # update per (fact, operator) instead of two.
-    count_mask = (1 << COUNT_BITS) - 1
-    assert max(rt.pre_count, default=0) <= count_mask
+    count_mask = (1 << COUNT_BITS) - 1  # the caller checks pre_count <= count_mask
     buckets: list[list[int]] = [[] for _ in range(BUCKET_LIMIT)]
 
     def hff_bucket_plan(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
@@ -649,7 +648,8 @@ class HFFHeuristic(Heuristic):
         else:
             if variant == "counters":
                 plan_fn = _hff_unit_functions(rt)
-            elif max(rt.costs, default=0) <= BUCKET_MAX_COST:
+            elif (max(rt.costs, default=0) <= BUCKET_MAX_COST
+                  and max(rt.pre_count, default=0) < 1 << COUNT_BITS):
                 plan_fn = _hff_bucket_functions(rt)
             else:
                 plan_fn = _hff_functions(rt)
