@@ -106,15 +106,6 @@ class TaskSymmetry:
         return TaskSymmetry(objects, tuple(self.fact_perm[k] for k in members),
                             tuple(self.op_perm[k] for k in members))
 
-    def canonical(self, state: int) -> tuple[int, int]:
-        """(the smallest image of ``state``, the element giving it)."""
-        best, arg = state, 0
-        for k in range(1, self.size):
-            img = self.apply_to_state(k, state)
-            if img < best:
-                best, arg = img, k
-        return best, arg
-
 
 # --------------------------------------------------------------------------- the object group
 
@@ -540,9 +531,13 @@ def symmetric_instantiate(domain: Domain, problem: Problem,
                           max_group: int = DEFAULT_MAX_GROUP) -> GroundTask:
     """Instantiate ``problem`` closed under its structural symmetries.
 
+    The plain instantiation is kept when it is already closed (the usual case);
+    otherwise reachability runs again from the union of the images of the
+    initial state (``close_problem``) and the real initial state is put back.
     The returned task has the real initial state; its ``symmetry`` attribute is a
     ``TaskSymmetry`` (None when the group is trivial) and ``symmetry_info`` a
-    dict for statistics."""
+    dict for statistics.  Like ``ocplan.task.instantiate.instantiate`` it takes
+    the domain as the caller wants costs read (api applies the metric rule)."""
     from ocplan.task.instantiate import instantiate
 
     t0 = time.perf_counter()

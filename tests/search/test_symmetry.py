@@ -229,3 +229,15 @@ def test_solve_optimal_blind_phase_then_lmcut():
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
     assert capped.stats.extra["blind_phase_expanded"] > 0
     assert_valid(dom, prob, task, capped)
+
+
+def test_task_subgroup_keeps_matching_permutations():
+    dom, prob = problem("gripper/p02.pddl")
+    task = symmetric_instantiate(dom, prob)
+    full = task.symmetry
+    sub = full.subgroup(10)
+    assert 1 < sub.size <= 10 and sub.objects.elements[0] == tuple(range(len(sub.objects.objects)))
+    index = {p: k for k, p in enumerate(full.objects.elements)}
+    for k, p in enumerate(sub.objects.elements):
+        assert sub.fact_perm[k] == full.fact_perm[index[p]]
+        assert sub.op_perm[k] == full.op_perm[index[p]]
