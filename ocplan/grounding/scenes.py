@@ -24,7 +24,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ocplan.grounding.relations import FACE_AXIS, HAND, TABLE_PARTS, face_of
+from ocplan.grounding.relations import HAND, TABLE_PARTS, face_of
 from ocplan.scene import Scene, SceneObject
 
 TIME_STEP = 1.0 / 240.0
@@ -323,22 +323,18 @@ def _try_paper_scene(rng, p_stack, p_hand) -> Scene | None:
     return _simulate(tables + placed + [hand], {"generator": "paper", "held": held})
 
 
-AXIS_ROTATIONS: list[tuple[float, float, float]] = []
-
-
 def _axis_rotations() -> list[tuple[float, float, float, float]]:
-    """The 24 axis-aligned rotations of a box, as quaternions."""
-    if not AXIS_ROTATIONS:
-        seen = set()
-        for roll in (0, 1, 2, 3):
-            for pitch in (0, 1, 2, 3):
-                for yaw in (0, 1, 2, 3):
-                    q = quat_from_euler(roll * math.pi / 2, pitch * math.pi / 2, yaw * math.pi / 2)
-                    key = tuple(np.round(_rotation(q), 6).ravel())
-                    if key not in seen:
-                        seen.add(key)
-                        AXIS_ROTATIONS.append(q)
-    return list(AXIS_ROTATIONS)
+    """The 24 axis-aligned rotations of a box, as quaternions (in a fixed order)."""
+    seen, out = set(), []
+    for roll in range(4):
+        for pitch in range(4):
+            for yaw in range(4):
+                q = quat_from_euler(roll * math.pi / 2, pitch * math.pi / 2, yaw * math.pi / 2)
+                key = tuple(np.round(_rotation(q), 6).ravel())
+                if key not in seen:
+                    seen.add(key)
+                    out.append(q)
+    return out
 
 
 def _quat_multiply(a, b):
@@ -425,4 +421,4 @@ def scene_stream(kind: str, seed: int, count: int) -> Iterator[Scene]:
         yield make(rng)
 
 
-__all__ = ["FACE_AXIS", "Simulation", "contacts_of", "paper_scene", "scene_stream", "stacking_scene", "table_parts"]
+__all__ = ["Simulation", "contacts_of", "paper_scene", "scene_stream", "stacking_scene", "table_parts"]

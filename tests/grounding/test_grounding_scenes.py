@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ocplan.grounding.oracle import GeometricOracle
-from ocplan.grounding.relations import FACES, HAND, OPPOSITE
+from ocplan.grounding.relations import FACES, HAND
 from ocplan.grounding.scenes import contacts_of, paper_scene, scene_stream, stacking_scene, world_extent
 from ocplan.scene import Scene, SceneObject, load_scene, save_scene
 
