@@ -20,6 +20,7 @@ def _obj(name, pos, euler, size=(0.05, 0.05, 0.05)):
     return SceneObject(name, "block", "box", pos, quat_from_euler(*euler), size)
 
 
+@pytest.mark.physics
 def test_quaternion_and_euler_conventions_agree_with_pybullet():
     pybullet = pytest.importorskip("pybullet")
     for e in [(0.3, 0.2, -1.0), (math.pi, 0.0, 2.0), (0.1, 1.2, 0.5)]:
