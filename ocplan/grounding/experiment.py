@@ -113,6 +113,10 @@ class GroundingExperimentResult:
                 f"(mean of the last 10 scenarios); time per scenario {1e3 * f['time_first_s']:.2f} ms "
                 f"(first 10) -> {1e3 * f['time_last_s']:.2f} ms (last 10)"
             )
+            comps = self.curves[method].components
+            if comps:
+                kind = "Gaussians" if method == "gmm" else "stored samples"
+                lines.append(f"    {kind} at the end (last sequence): " + ", ".join(f"{k} {v}" for k, v in comps.items()))
         for (pred, method), c in sorted(self.confusion.items()):
             lines.append(
                 f"  batch {pred} {METHOD_LABELS.get(method, method)}: performance {pred} {c.performance_true:.2f}, "
