@@ -135,7 +135,8 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         wide[sid] = None  # a reopened state gets its images back from the new parent
         expanded += 1
         if not expanded & CHECK_MASK:
-            limit = check(expanded, generated, evaluated, len(g))
+            # the state limit counts real states: the index is what memory holds
+            limit = check(expanded, generated, evaluated, len(index))
             if limit is not None:
                 return done(limit, None)
         ops = succ(s)
@@ -204,30 +205,42 @@ def _real_plan(task: GroundTask, succ, index: dict[int, int], parent: list[int],
 
 # --------------------------------------------------------------------------- --optimal
 
-#: States the blind phase of ``solve_optimal`` may register before LM-cut takes over.
-BLIND_FIRST_STATES = 1 << 17
+#: Real states (orbit members) the blind phase of ``solve_optimal`` may cover
+#: before LM-cut takes over: 2^20 with symmetry (orbit search stores about 100
+#: bytes per real state), 2^17 without (plain search is slower per state).
+BLIND_REAL_STATES = 1 << 20
+BLIND_PLAIN_STATES = 1 << 17
+#: Share of a time limit the blind phase may use.
+BLIND_TIME_SHARE = 0.5
 
 
 def solve_optimal(task: GroundTask, time_limit: float | None = None,
                   memory_limit_mb: float | None = None, progress=None,
-                  blind_states: int = BLIND_FIRST_STATES) -> SearchResult:
-    """What ``ocplan solve --optimal`` runs: orbit A* with the blind heuristic
-    until it has registered ``blind_states`` states, then, if unsolved, orbit A*
-    with LM-cut for the rest of the time.  Blind A* wins where LM-cut is costly
-    and weak (paper-16: one LM-cut call takes 0.1-0.6 s and its initial value
-    is 7 of 16), LM-cut where the space is large; the blind phase is capped so
-    it costs a few seconds at most.  Deterministic (the cap counts states)."""
+                  blind_states: int | None = None) -> SearchResult:
+    """What ``ocplan solve --optimal`` runs: A* with the blind heuristic (orbit
+    A* when the task carries symmetry) until it has covered ``blind_states``
+    real states or used half the time limit, then, if unsolved, A* with LM-cut
+    for the rest of the time.  Blind A* wins where LM-cut is costly and weak
+    (paper-16: one LM-cut call takes 0.1-0.6 s and its initial value is 7 of
+    16), LM-cut where the space is large.  Without a time limit the switch
+    depends on state counts only, so it is deterministic."""
     import time
 
     from ocplan.search.registry import solve_task
 
+    if blind_states is None:
+        blind_states = BLIND_PLAIN_STATES if getattr(task, "symmetry", None) is None \
+            else BLIND_REAL_STATES
     start = time.perf_counter()
-    first = solve_task(task, search="astar", heuristic="blind", time_limit=time_limit,
+    first = solve_task(task, search="astar", heuristic="blind",
+                       time_limit=None if time_limit is None else time_limit * BLIND_TIME_SHARE,
                        memory_limit_mb=memory_limit_mb, progress=progress,
                        max_states=blind_states)
-    capped = (first.status is Status.MEMOUT
-              and first.stats.extra.get("states", 0) > blind_states)
-    if not capped:
+    extra = first.stats.extra
+    covered = extra.get("real_states", extra.get("states", 0))
+    switch = ((first.status is Status.MEMOUT and covered > blind_states)
+              or (first.status is Status.TIMEOUT and time_limit is not None))
+    if not switch:
         first.config["phase"] = "blind"
         return first
     used = time.perf_counter() - start
