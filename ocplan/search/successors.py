@@ -143,14 +143,41 @@ def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[
         groups: dict[int, list[int]] = {}
         for i in rest:
             groups.setdefault(seqs[i][depth], []).append(i)
-        for lit in sorted(groups, key=rank.__getitem__):
-            fact, negative = lit >> 1, lit & 1
-            test = f"b[{fact >> 3}] & {1 << (fact & 7)}"
-            out.append(f"{indent}if {'not ' if negative else ''}{test}:")
+        ordered = sorted(groups, key=rank.__getitem__)
+        # Positive tests on the same byte share one test of the whole byte
+        # (``if (x := b[i]):``): a zero byte skips all of them at once.
+        by_byte: dict[int, list[int]] = {}
+        for lit in ordered:
+            if not lit & 1:
+                by_byte.setdefault(lit >> 4, []).append(lit)
+        var = f"x{depth}"
+        for lit in ordered:
+            fact = lit >> 1
+            if lit & 1:
+                out.append(f"{indent}if not b[{fact >> 3}] & {1 << (fact & 7)}:")
+                body(groups[lit], depth, indent + "    ")
+                continue
+            shared = by_byte.pop(fact >> 3, None)
+            if shared is None:
+                continue  # emitted with the first literal of its byte
+            if len(shared) == 1:
+                out.append(f"{indent}if b[{fact >> 3}] & {1 << (fact & 7)}:")
+                body(groups[lit], depth, indent + "    ")
+                continue
+            out.append(f"{indent}if {var} := b[{fact >> 3}]:")
             mark = len(out)
-            emit(groups[lit], depth + 1, indent + "    ")
-            if len(out) == mark:  # nothing to do below: drop the test
+            for member in shared:
+                out.append(f"{indent}    if {var} & {1 << ((member >> 1) & 7)}:")
+                body(groups[member], depth, indent + "        ")
+            if len(out) == mark:
                 out.pop()
+
+    def body(items: list[int], depth: int, indent: str) -> None:
+        """The subtree under a test just emitted; drops the test if empty."""
+        mark = len(out)
+        emit(items, depth + 1, indent)
+        if len(out) == mark:
+            out.pop()
 
     emit(list(range(len(literals))), 0, "    ")
     out.append(f"    return {result}")
