@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from typing import Any
 
 from ocplan.errors import InputError
@@ -26,11 +25,14 @@ from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
 
-@dataclass(frozen=True)
 class HeuristicSpec:
-    name: str
-    cls: type[Heuristic]
-    description: str
+    """A heuristic's name, class and description; properties from the class.
+    (Plain classes here, not dataclasses: those cost start-up time.)"""
+
+    __slots__ = ("name", "cls", "description")
+
+    def __init__(self, name: str, cls: type[Heuristic], description: str) -> None:
+        self.name, self.cls, self.description = name, cls, description
 
     @property
     def admissible(self) -> bool:
@@ -45,17 +47,23 @@ class HeuristicSpec:
         return self.cls.preferred_operators
 
 
-@dataclass(frozen=True)
 class SearchSpec:
-    name: str
-    description: str
-    uses_heuristic: bool
-    default_heuristic: str | None
-    # When a found plan is proven optimal: "admissible" (weight 1 and an
-    # admissible heuristic), "always", "uniform-cost" (all costs equal) or "never".
-    optimality: str
-    default_weight: float | None = None   # only searches with a weight
-    default_preferred: bool | None = None  # only searches with preferred operators
+    """A search's name and declared properties.  ``optimality``: when a found
+    plan is proven optimal: "admissible" (weight 1 and an admissible
+    heuristic), "always", "uniform-cost" (all costs equal) or "never"."""
+
+    __slots__ = ("name", "description", "uses_heuristic", "default_heuristic",
+                 "optimality", "default_weight", "default_preferred")
+
+    def __init__(self, name: str, description: str, uses_heuristic: bool,
+                 default_heuristic: str | None, optimality: str,
+                 default_weight: float | None = None,
+                 default_preferred: bool | None = None) -> None:
+        self.name, self.description = name, description
+        self.uses_heuristic, self.default_heuristic = uses_heuristic, default_heuristic
+        self.optimality = optimality
+        self.default_weight = default_weight        # only searches with a weight
+        self.default_preferred = default_preferred  # only searches with preferred ops
 
 
 HEURISTICS: dict[str, HeuristicSpec] = {
