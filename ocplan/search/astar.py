@@ -90,6 +90,11 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
             if tid is None:
                 ht = h(t)
                 evaluated += 1
+                if not evaluated & CHECK_MASK:  # expensive heuristics: check often
+                    limit = check(expanded, generated, evaluated, len(states))
+                    if limit is not None:
+                        return finish(task, budget, limit, None, expanded, generated, evaluated,
+                                      len(states), reopened, dead_ends=dead, initial_h=initial_h)
                 tid = len(states)
                 index[t] = tid
                 states.append(t)

@@ -105,6 +105,11 @@ def greedy_best_first_search(task: GroundTask, heuristic: Heuristic, budget: Bud
                                   generated, evaluated, len(states), dead_ends=dead, initial_h=h0)
                 ht = h(t)
                 evaluated += 1
+                if not evaluated & CHECK_MASK:  # expensive heuristics: check often
+                    limit = check(expanded, generated, evaluated, len(states))
+                    if limit is not None:
+                        return finish(task, budget, limit, None, expanded, generated, evaluated,
+                                      len(states), dead_ends=dead, initial_h=h0)
                 if ht == INF:
                     closed[tid] = 1
                     dead += 1

@@ -102,7 +102,7 @@ def test_goal_true_initially_gives_the_empty_plan(search, heuristic):
     assert r.solved and len(r.plan) == 0 and r.plan.cost == 0
 
 
-@pytest.mark.parametrize("search,heuristic", [("bfs", None), ("ucs", None), ("astar", "hmax"),
+@pytest.mark.parametrize("search,heuristic", [("bfs", None), ("ucs", None), ("astar", "hmax"), ("astar", "lmcut"),
                                               ("gbfs", "goalcount"), ("lazy_gbfs", "hff")])
 def test_time_limit_is_respected(search, heuristic):
     task = counter_task(22)  # 4 million states, one plan at the very end
