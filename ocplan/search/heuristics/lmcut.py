@@ -66,7 +66,7 @@ class LMCutHeuristic(Heuristic):
                   pre_of=[tuple(x) for x in pre_of], add_of=[tuple(x) for x in add_of],
                   adds=adds, base_costs=costs, shift=shift, fmask=(1 << shift) - 1,
                   heappush=heappush, heappop=heappop, bk=buckets, use_buckets=use_buckets,
-                  pre=tuple(pre)):
+                  pre=tuple(pre), empty=range(n_all)):
             facts = decode(state)
             facts.append(fact_i)  # the largest id: the list stays sorted
             cost = base_costs[:]
@@ -77,6 +77,7 @@ class LMCutHeuristic(Heuristic):
             dist = inf_dist[:]
             left = pre_count[:]
             pcf = minus[:]
+            by_pcf = [[] for _ in empty]  # the justification graph: ops by choice
             for f in facts:
                 dist[f] = 0
             if use_buckets:
@@ -91,6 +92,7 @@ class LMCutHeuristic(Heuristic):
                             left[o] = k
                             if not k:
                                 pcf[o] = f
+                                by_pcf[f].append(o)
                                 oc = c + cost[o]
                                 for a in adds[o]:
                                     if oc < dist[a]:
@@ -113,6 +115,7 @@ class LMCutHeuristic(Heuristic):
                         left[o] = k
                         if not k:
                             pcf[o] = f
+                            by_pcf[f].append(o)
                             oc = c + cost[o]
                             for a in adds[o]:
                                 if oc < dist[a]:
@@ -144,9 +147,7 @@ class LMCutHeuristic(Heuristic):
                 cut = []
                 while stack:
                     f = stack.pop()
-                    for o in pre_of[f]:
-                        if pcf[o] != f:
-                            continue
+                    for o in by_pcf[f]:
                         entered = False
                         for a in adds[o]:
                             if zone[a]:
@@ -182,7 +183,10 @@ class LMCutHeuristic(Heuristic):
                         for q in pre[o]:
                             if dist[q] > best:
                                 best, choice = dist[q], q
-                        pcf[o] = choice
+                        if choice != f:
+                            pcf[o] = choice
+                            by_pcf[f].remove(o)
+                            by_pcf[choice].append(o)
                         oc = best + cost[o]
                         for a in adds[o]:
                             if oc < dist[a]:
