@@ -12,6 +12,7 @@ Usage as a script::
 """
 from __future__ import annotations
 
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,12 +28,15 @@ class Unsupported(CheckError):
 
 # --------------------------------------------------------------------------- s-expressions
 
+_TOKEN = re.compile(r"[()]|\?[^\s()?]*|[^\s()?]+")
+
 def parse_sexpr(text: str):
     """Parse PDDL text into nested lists of lower-case strings (';' comments dropped)."""
     tokens: list[str] = []
     for line in text.splitlines():
         line = line.split(";", 1)[0].lower()
-        tokens.extend(line.replace("(", " ( ").replace(")", " ) ").split())
+        # '?' always starts a variable: IPC files have '(aircraft?a)' (zenotravel)
+        tokens.extend(_TOKEN.findall(line))
     stack: list[list] = [[]]
     for tok in tokens:
         if tok == "(":
