@@ -210,8 +210,8 @@ def _real_plan(task: GroundTask, succ, index: dict[int, int], parent: list[int],
 #: bytes per real state), 2^17 without (plain search is slower per state).
 BLIND_REAL_STATES = 1 << 20
 BLIND_PLAIN_STATES = 1 << 17
-#: Share of a time limit the blind phase may use.
-BLIND_TIME_SHARE = 0.5
+#: Share of a time limit the blind phase may use (LM-cut gets the rest).
+BLIND_TIME_SHARE = 1 / 3
 
 
 def solve_optimal(task: GroundTask, time_limit: float | None = None,
@@ -219,7 +219,7 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
                   blind_states: int | None = None) -> SearchResult:
     """What ``ocplan solve --optimal`` runs: A* with the blind heuristic (orbit
     A* when the task carries symmetry) until it has covered ``blind_states``
-    real states or used half the time limit, then, if unsolved, A* with LM-cut
+    real states or used a third of the time limit, then, if unsolved, A* with LM-cut
     for the rest of the time.  Blind A* wins where LM-cut is costly and weak
     (paper-16: one LM-cut call takes 0.1-0.6 s and its initial value is 7 of
     16), LM-cut where the space is large.  Without a time limit the switch
