@@ -216,14 +216,25 @@ def test_plain_solve_does_not_import_networkx():
     assert out.strip() == "False"
 
 
-def test_solve_optimal_blind_phase_then_lmcut():
-    from ocplan.search.orbit import solve_optimal
+def test_solve_optimal_picks_lmcut_unless_it_is_costly():
+    from ocplan.search import orbit
 
+    dom, prob = problem("gripper/p01.pddl")  # cheap LM-cut: straight to LM-cut
+    task = symmetric_instantiate(dom, prob)
+    r = orbit.solve_optimal(task)
+    assert r.config["phase"] == "lmcut" and r.plan.cost == optimal_cost(dom, prob)
+    assert r.stats.extra["lmcut_work"] < orbit.COSTLY_LMCUT_WORK
+
+
+def test_solve_optimal_blind_phase_then_lmcut(monkeypatch):
+    from ocplan.search import orbit
+
+    monkeypatch.setattr(orbit, "COSTLY_LMCUT_WORK", 0)  # treat LM-cut as costly
     dom, prob = problem("blocks/p02.pddl")  # no symmetry: the plain searches run
     task = symmetric_instantiate(dom, prob)
-    quick = solve_optimal(task)  # small space: blind A* finishes within its cap
+    quick = orbit.solve_optimal(task)  # small space: blind A* finishes within its cap
     assert quick.config["phase"] == "blind" and quick.status is Status.SOLVED_OPTIMALLY
-    capped = solve_optimal(task, blind_states=300)  # checked every 256 expansions
+    capped = orbit.solve_optimal(task, blind_states=300)  # checked every 256 expansions
     assert capped.config["phase"] == "lmcut after blind"
     assert capped.status is Status.SOLVED_OPTIMALLY
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
