@@ -16,6 +16,9 @@ looked up as it is, in one dict probe, and only a new child's images are
 computed.  The index holds as many entries as the stored orbits have real
 states: no more than plain A* would store to explore them.
 
+``solve_optimal`` is what ``--optimal`` runs: LM-cut or, where LM-cut is
+costly per state, blind search first (see its docstring).
+
 The plan is rebuilt from the real initial state, step by step: from the real
 state, the first applicable operator of the right cost whose result lies in the
 next stored state's orbit.  The rebuilt plan is replayed on the task before it
@@ -52,19 +55,22 @@ class _WideLayout:
         self.size = k = sym.size
         self.total_bytes = k * nb
         self.low = (1 << n) - 1
-        shifts = [8 * nb * i for i in range(k)]
         self.slices = tuple(slice(i * nb, (i + 1) * nb) for i in range(k))
         low = self.low
         dels = [list(map(task.del_mask.__getitem__, perm)) for perm in sym.op_perm]
         adds = [list(map(task.add_mask.__getitem__, perm)) for perm in sym.op_perm]
-        self.keep = [sum([(~d & low) << sh for d, sh in zip(row, shifts)]) for row in zip(*dels)]
-        self.add = [sum([a << sh for a, sh in zip(row, shifts)]) for row in zip(*adds)]
-        self._shifts = shifts
+        self.keep = [self._join([~d & low for d in row]) for row in zip(*dels)]
+        self.add = [self._join(row) for row in zip(*adds)]
         self._sym = sym
+
+    def _join(self, images) -> int:
+        """Narrow ints side by side (through bytes: linear, unlike summing shifts)."""
+        nb = self.nbytes
+        return int.from_bytes(b"".join([x.to_bytes(nb, "little") for x in images]), "little")
 
     def widen(self, state: int) -> int:
         sym = self._sym
-        return sum(sym.apply_to_state(i, state) << sh for i, sh in enumerate(self._shifts))
+        return self._join([sym.apply_to_state(i, state) for i in range(self.size)])
 
 
 def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
