@@ -67,6 +67,7 @@ class Measured:
     killed: bool
     stdout: str
     stderr: str
+    cpu_s: float = 0.0          # user + system CPU of the process and its waited-for children
 
 
 def _kill_group(pgid: int) -> None:
@@ -117,7 +118,8 @@ def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
     out_path.unlink()
     err_path.unlink()
     return Measured(None if killed.is_set() else proc.returncode, wall,
-                    usage.ru_maxrss / 1024.0, killed.is_set(), stdout, stderr)
+                    usage.ru_maxrss / 1024.0, killed.is_set(), stdout, stderr,
+                    usage.ru_utime + usage.ru_stime)
 
 
 # --------------------------------------------------------------------------- configurations

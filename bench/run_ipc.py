@@ -30,7 +30,7 @@ import harness  # noqa: E402
 import plancheck  # noqa: E402
 
 FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length", "cost",
-          "expansions", "valid", "peak_rss_mb", "exit_code", "instantiate_s", "search_s",
+          "expansions", "valid", "cpu_s", "peak_rss_mb", "exit_code", "instantiate_s", "search_s",
           "operators", "valid_plancheck", "valid_ocplan", "note"]
 
 
@@ -50,7 +50,7 @@ def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace
                "problem": prob.name, "status": out.status, "wall_s": f"{m.wall_s:.3f}",
                "plan_length": "", "cost": "" if out.cost is None else out.cost,
                "expansions": "" if out.expansions is None else out.expansions,
-               "valid": "", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
+               "valid": "", "cpu_s": f"{m.cpu_s:.3f}", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
                "exit_code": "" if m.returncode is None else m.returncode,
                "instantiate_s": out.extra.get("instantiate_s") or "",
                "search_s": out.extra.get("search_s") or "",

@@ -43,14 +43,16 @@ print(json.dumps({{"exit": code, "heavy": heavy, "modules": len(sys.modules)}}),
 """
 
 
-def time_runs(argv: list[str], runs: int) -> tuple[list[float], list[int | None]]:
-    walls, codes = [], []
+def time_runs(argv: list[str], runs: int) -> tuple[list[float], list[int | None], list[float]]:
+    """Wall seconds, exit codes and CPU seconds (user + system) of each run."""
+    walls, codes, cpus = [], [], []
     with tempfile.TemporaryDirectory(prefix="ocplan-startup-") as tmp:
         for _ in range(runs):
             m = harness.run_measured(argv, Path(tmp), 30.0)
             walls.append(m.wall_s)
             codes.append(m.returncode)
-    return walls, codes
+            cpus.append(m.cpu_s)
+    return walls, codes, cpus
 
 
 def import_probe(solve_args: list[str]) -> dict:
@@ -85,6 +87,11 @@ def importtime_top(solve_args: list[str], n: int = 12) -> list[tuple[int, str]]:
     return rows[:n]
 
 
+def _row(label: str, walls: list[float], cpus: list[float]) -> str:
+    return (f"| {label} | {harness.median(walls):.3f} | {min(walls):.3f} | {max(walls):.3f} | "
+            f"{harness.median(cpus):.3f} |")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="ocplan solve start-up time and imports")
     ap.add_argument("--runs", type=int, default=20)
@@ -94,9 +101,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     solve_args = ["solve", args.problem, "--domain", args.domain, "--quiet"]
-    ocplan_walls, codes = time_runs([str(harness.OCPLAN), *solve_args], args.runs)
-    floor_walls, _ = time_runs([str(harness.PYTHON), "-c", "pass"], args.runs)
-    click_walls, _ = time_runs([str(harness.PYTHON), "-c", "import click"], args.runs)
+    ocplan_walls, codes, ocplan_cpu = time_runs([str(harness.OCPLAN), *solve_args], args.runs)
+    floor_walls, _, floor_cpu = time_runs([str(harness.PYTHON), "-c", "pass"], args.runs)
+    click_walls, _, click_cpu = time_runs([str(harness.PYTHON), "-c", "import click"],
+                                          args.runs)
     probe = import_probe(solve_args)
     top = importtime_top(solve_args)
 
@@ -108,13 +116,13 @@ def main(argv: list[str] | None = None) -> int:
         f"- date: {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M UTC}",
         f"- machine: {harness.machine_note()}",
         f"- command: `ocplan {' '.join(solve_args)}` ({args.runs} runs, {ok_runs} exited 0)", "",
-        "| command | median s | min s | max s |", "|---|---|---|---|",
-        f"| ocplan solve (trivial) | {med:.3f} | {min(ocplan_walls):.3f} | "
-        f"{max(ocplan_walls):.3f} |",
-        f"| python -c pass | {harness.median(floor_walls):.3f} | {min(floor_walls):.3f} | "
-        f"{max(floor_walls):.3f} |",
-        f"| python -c 'import click' | {harness.median(click_walls):.3f} | "
-        f"{min(click_walls):.3f} | {max(click_walls):.3f} |", "",
+        "Wall time is what the target is about; CPU time (user + system) is shown because it "
+        "hardly depends on the load other work puts on the machine.", "",
+        "| command | median wall s | min wall s | max wall s | median CPU s |",
+        "|---|---|---|---|---|",
+        _row("ocplan solve (trivial)", ocplan_walls, ocplan_cpu),
+        _row("python -c pass", floor_walls, floor_cpu),
+        _row("python -c 'import click'", click_walls, click_cpu), "",
         f"- target: median <= {TARGET_S} s: "
         f"{'MET' if med <= TARGET_S and ok_runs == args.runs else 'NOT MET'}"
         + ("" if ok_runs == args.runs else f" ({args.runs - ok_runs} runs did not exit 0)"),
