@@ -40,12 +40,45 @@ class NaiveSuccessors:
         return [o for o, pm, nm in self._ops if (state & pm) == pm and not (state & nm)]
 
 
-class SuccessorGenerator:
-    """Compiled decision tree; ``gen(state)`` returns the applicable operator ids
-    (a new list per call; the order is deterministic)."""
+# States answered by scanning before the tree is compiled: short searches
+# (a few hundred expansions) never pay for compiling, long ones barely notice.
+COMPILE_AFTER = 256
 
-    def __init__(self, task: GroundTask) -> None:
+
+class SuccessorGenerator:
+    """Applicable operators of a state (a new list per call, deterministic order).
+
+    The first ``compile_after`` calls scan every operator; then the decision
+    tree is compiled and answers from there on (``compile_after=0``: at once).
+    """
+
+    def __init__(self, task: GroundTask, compile_after: int = COMPILE_AFTER) -> None:
+        self.task = task
         self.n_ops = len(task.operators)
+        self.source: str | None = None
+        self._tree: Callable[[int], list[int]] | None = None
+        if compile_after <= 0:
+            self._compile()
+            assert self._tree is not None
+            self._fn = self._tree
+            return
+        ops = list(zip(range(self.n_ops), task.pre_mask, task.neg_mask))
+        holder: list = [None]
+        calls = [0]
+
+        def applicable(state, holder=holder, calls=calls, ops=ops, limit=compile_after):
+            tree = holder[0]
+            if tree is not None:
+                return tree(state)
+            calls[0] += 1
+            if calls[0] >= limit:
+                holder[0] = self._compile()
+            return [o for o, pm, nm in ops if (state & pm) == pm and not (state & nm)]
+
+        self._fn = applicable
+
+    def _compile(self) -> Callable[[int], list[int]]:
+        task = self.task
         pre_mask, neg_mask = task.pre_mask, task.neg_mask
         lits = [[2 * f for f in op.pre] + [2 * f + 1 for f in op.pre_neg]
                 for op in task.operators]
@@ -67,13 +100,18 @@ class SuccessorGenerator:
             p = prob[lit >> 1]
             return (round(1 - p if lit & 1 else p, 1), -freq[lit], lit)
 
-        self.source, self._fn = compile_tree(
+        self.source, self._tree = compile_tree(
             "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r", key=rarest_first)
+        return self._tree
 
     @property
     def function(self) -> Callable[[int], list[int]]:
-        """The bare compiled function (bind it to a local in hot loops)."""
+        """The function to bind to a local name in hot loops."""
         return self._fn
+
+    @property
+    def compiled(self) -> bool:
+        return self._tree is not None
 
     def __call__(self, state: int) -> list[int]:
         return self._fn(state)

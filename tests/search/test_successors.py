@@ -12,7 +12,7 @@ from search_reference import reachable_states
 @pytest.mark.parametrize("seed", range(40))
 def test_parity_on_reachable_states(seed):
     task = random_task(seed, n_facts=9, n_ops=25)
-    fast, naive = SuccessorGenerator(task), NaiveSuccessors(task)
+    fast, naive = SuccessorGenerator(task, compile_after=0), NaiveSuccessors(task)
     for s in reachable_states(task):
         assert sorted(fast(s)) == naive(s)
 
@@ -20,7 +20,7 @@ def test_parity_on_reachable_states(seed):
 @pytest.mark.parametrize("seed", range(5))
 def test_parity_on_random_states_of_a_larger_task(seed):
     task = big_random_task(seed, n_facts=120, n_ops=600)
-    fast, naive = SuccessorGenerator(task), NaiveSuccessors(task)
+    fast, naive = SuccessorGenerator(task, compile_after=0), NaiveSuccessors(task)
     rng = random.Random(seed)
     for _ in range(200):
         s = rng.getrandbits(120) & rng.getrandbits(120) | rng.getrandbits(120) & rng.getrandbits(120)
@@ -31,7 +31,7 @@ def test_parity_on_random_states_of_a_larger_task(seed):
 
 def test_every_state_of_a_small_task_with_negative_preconditions():
     task = random_task(7, n_facts=6, n_ops=30, neg=True)
-    fast, naive = SuccessorGenerator(task), NaiveSuccessors(task)
+    fast, naive = SuccessorGenerator(task, compile_after=0), NaiveSuccessors(task)
     for s in range(1 << 6):
         assert sorted(fast(s)) == naive(s)
 
@@ -42,7 +42,7 @@ def test_operators_deeper_than_the_tree_cap_are_checked_by_masks():
     deep = Operator("deep", (), tuple(range(n)), (n,), (n,), (), 1)
     shallow = Operator("shallow", (), (0,), (), (n,), (), 1)
     task = GroundTask(facts, (deep, shallow), init=0, goal=(n,))
-    gen = SuccessorGenerator(task)
+    gen = SuccessorGenerator(task, compile_after=0)
     everything_but_last = (1 << n) - 1
     assert sorted(gen(everything_but_last)) == [0, 1]
     assert gen(everything_but_last | 1 << n) == [1]  # negative precondition of deep fails
@@ -53,10 +53,21 @@ def test_operators_deeper_than_the_tree_cap_are_checked_by_masks():
 def test_operator_without_preconditions_always_applicable():
     facts = (("a",), ("b",))
     task = GroundTask(facts, (Operator("free", (), (), (), (0,), (), 1),), init=0, goal=(0,))
-    gen = SuccessorGenerator(task)
+    gen = SuccessorGenerator(task, compile_after=0)
     assert gen(0) == [0] and gen(3) == [0]
 
 
 def test_task_without_operators():
     task = GroundTask((("a",),), (), init=0, goal=(0,))
-    assert SuccessorGenerator(task)(0) == []
+    assert SuccessorGenerator(task, compile_after=0)(0) == []
+
+
+def test_scans_first_then_switches_to_the_compiled_tree():
+    task = random_task(3, n_facts=9, n_ops=25)
+    gen, naive = SuccessorGenerator(task, compile_after=5), NaiveSuccessors(task)
+    states = reachable_states(task)
+    assert len(states) > 10
+    for i, s in enumerate(states):
+        assert sorted(gen(s)) == naive(s)
+        assert gen.compiled == (i >= 4)
+    assert gen.source is not None and SuccessorGenerator(task).compiled is False
