@@ -100,8 +100,11 @@ class SuccessorGenerator:
             p = prob[lit >> 1]
             return (round(1 - p if lit & 1 else p, 1), -freq[lit], lit)
 
+        # Sorted: ascending ids, as the scan gives them, so the search's tie-breaking
+        # does not depend on the tree's shape or on when it was compiled.
         self.source, self._tree = compile_tree(
-            "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r", key=rarest_first)
+            "applicable", lits, task.n_facts, ["r = []"], leaf, deep, "r", key=rarest_first,
+            epilogue=("r.sort()",))
         return self._tree
 
     @property
@@ -144,8 +147,8 @@ def sample_fact_probabilities(task: GroundTask, n_states: int = 100, walk: int =
 
 def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[str],
                  leaf: Callable[[list[int]], list[str]], deep: Callable[[int], list[str]],
-                 result: str, key: Callable[[int], object] | None = None
-                 ) -> tuple[str, Callable]:
+                 result: str, key: Callable[[int], object] | None = None,
+                 epilogue: tuple[str, ...] = ()) -> tuple[str, Callable]:
     """Compile a decision tree over the items' literals to ``name(state)``.
 
     ``literals[i]`` are item i's conditions (2*f: f holds, 2*f + 1: f does not);
@@ -218,6 +221,7 @@ def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[
             out.pop()
 
     emit(list(range(len(literals))), 0, "    ")
+    out += ["    " + line for line in epilogue]
     out.append(f"    return {result}")
     source = "\n".join(out) + "\n"
     namespace: dict = {}

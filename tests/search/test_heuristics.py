@@ -181,3 +181,18 @@ def test_hff_bucket_queue_overflow_to_heap():
             reached |= task.add_mask[o]
             todo.discard(o)
     assert (reached & task.goal_mask) == task.goal_mask
+
+
+def test_compiled_relaxed_step_equals_scanning():
+    from ocplan.search.heuristics.relaxation import RelaxedTask, relaxed_step_function
+
+    for seed in range(20):
+        task = random_task(seed, n_facts=9, n_ops=25)
+        rt = RelaxedTask(task)
+        compiled = relaxed_step_function(task, rt, compile_after=1)
+        for s in range(1 << 9):
+            expected = 0
+            for o in range(len(task.operators)):
+                if (s & task.pre_mask[o]) == task.pre_mask[o]:
+                    expected |= task.add_mask[o]
+            assert compiled(s) == expected

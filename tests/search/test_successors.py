@@ -14,7 +14,7 @@ def test_parity_on_reachable_states(seed):
     task = random_task(seed, n_facts=9, n_ops=25)
     fast, naive = SuccessorGenerator(task, compile_after=0), NaiveSuccessors(task)
     for s in reachable_states(task):
-        assert sorted(fast(s)) == naive(s)
+        assert fast(s) == naive(s)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -25,7 +25,7 @@ def test_parity_on_random_states_of_a_larger_task(seed):
     for _ in range(200):
         s = rng.getrandbits(120) & rng.getrandbits(120) | rng.getrandbits(120) & rng.getrandbits(120)
         got = fast(s)
-        assert sorted(got) == naive(s)
+        assert got == naive(s)
         assert len(got) == len(set(got))
 
 
@@ -33,7 +33,7 @@ def test_every_state_of_a_small_task_with_negative_preconditions():
     task = random_task(7, n_facts=6, n_ops=30, neg=True)
     fast, naive = SuccessorGenerator(task, compile_after=0), NaiveSuccessors(task)
     for s in range(1 << 6):
-        assert sorted(fast(s)) == naive(s)
+        assert fast(s) == naive(s)
 
 
 def test_operators_deeper_than_the_tree_cap_are_checked_by_masks():

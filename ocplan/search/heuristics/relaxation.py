@@ -30,6 +30,7 @@ from ocplan.task.strips import GroundTask
 BUCKET_MAX_COST = 100
 BUCKET_LIMIT = 1024
 COUNT_BITS = 8  # preconditions per operator < 256 in the packed counters
+STEP_COMPILE_AFTER = 1024  # relaxed-step calls answered by scanning before compiling
 
 
 class RelaxedTask:
@@ -412,7 +413,8 @@ def _extract(goals, sup, pre, costs):
     return h, plan
 
 
-def relaxed_step_function(task: GroundTask, rt: RelaxedTask):
+def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
+                          compile_after: int = STEP_COMPILE_AFTER):
     """``step(R)``: the union of the add effects of all operators whose positive
     preconditions hold in the fact set ``R`` (a bitmask), as one compiled
     decision tree whose leaves OR precomputed constants."""
@@ -431,7 +433,28 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask):
     def deep(o: int) -> list[str]:
         return [f"if (state & {pre_mask[o]}) == {pre_mask[o]}:", f"    a |= {add_mask[o]}"]
 
-    return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
+    def compiled():
+        return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
+
+    # As the successor generator: scan until the tree pays for its compilation.
+    pairs = [(pm, am) for pm, am in zip(pre_mask, add_mask) if am]
+    holder: list = [None]
+    calls = [0]
+
+    def relaxed_adds(state, holder=holder, calls=calls, pairs=pairs, limit=compile_after):
+        tree = holder[0]
+        if tree is not None:
+            return tree(state)
+        calls[0] += 1
+        if calls[0] >= limit:
+            holder[0] = compiled()
+        a = 0
+        for pm, am in pairs:
+            if (state & pm) == pm:
+                a |= am
+        return a
+
+    return relaxed_adds
 
 
 def _hmax_mask_function(task: GroundTask, rt: RelaxedTask):
