@@ -13,8 +13,8 @@ ocplan's median wall time over Fast Downward's, measured in the same session.
 runs this file's ``--solve`` worker, which does what ``--optimal`` does once
 api.solve is wired to ``ocplan.search.symmetry.symmetric_instantiate`` and
 ``ocplan.search.orbit.solve_optimal`` (load, unit costs, symmetric
-instantiation, orbit A* blind then LM-cut), for measuring before that wiring
-lands.
+instantiation, then LM-cut or, where LM-cut is costly as on paper-16, blind
+orbit A*), for measuring before that wiring lands.
 """
 from __future__ import annotations
 
