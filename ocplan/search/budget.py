@@ -1,9 +1,10 @@
 """Time and memory budgets, the progress hook, and building the SearchResult.
 
-Searches call ``budget.check(...)`` every ``CHECK_EVERY`` expansions (a power
-of two, tested with ``not expanded & CHECK_MASK``); it returns a limit status
-or None, and calls the progress callback every ``progress_interval``
-expansions.  Nothing is logged inside search loops.
+Searches call ``budget.check(...)`` every ``CHECK_EVERY`` expansions and every
+``EVAL_CHECK_EVERY`` heuristic evaluations (powers of two, tested with
+``not n & MASK``); it returns a limit status or None, and calls the progress
+callback once per ``progress_interval`` expansions.  Nothing is logged inside
+search loops.
 """
 from __future__ import annotations
 
@@ -20,6 +21,10 @@ from ocplan.task.strips import GroundTask
 
 CHECK_EVERY = 256
 CHECK_MASK = CHECK_EVERY - 1
+# Searches with a heuristic also check every EVAL_CHECK_EVERY evaluations: one
+# LM-cut call can take milliseconds, and a clock read costs 0.1 us.
+EVAL_CHECK_EVERY = 32
+EVAL_CHECK_MASK = EVAL_CHECK_EVERY - 1
 
 # ru_maxrss is in KiB on Linux and in bytes on macOS.
 _RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
@@ -45,9 +50,8 @@ class Budget:
         if progress_interval < CHECK_EVERY or progress_interval & (progress_interval - 1):
             raise InputError(f"progress interval must be a power of two >= {CHECK_EVERY}, "
                              f"got {progress_interval}")
-        # check() runs once per CHECK_EVERY expansions (or evaluations).
-        self._progress_call_mask = progress_interval // CHECK_EVERY - 1
-        self._calls = 0
+        self.progress_interval = progress_interval
+        self._next_progress = progress_interval
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -61,8 +65,9 @@ class Budget:
             return Status.MEMOUT
         if self.memory_limit_mb is not None and peak_rss_mb() > self.memory_limit_mb:
             return Status.MEMOUT
-        self._calls += 1
-        if self.progress is not None and not self._calls & self._progress_call_mask:
+        if self.progress is not None and expanded >= self._next_progress:
+            self._next_progress = expanded - expanded % self.progress_interval \
+                + self.progress_interval
             self.progress({"expanded": expanded, "generated": generated,
                            "evaluated": evaluated, "states": n_states,
                            "seconds": round(now - self.start, 3)})

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from heapq import heappop, heappush
 
-from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
+from ocplan.search.budget import CHECK_MASK, EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
 from ocplan.search.space import StateRegistry
@@ -105,7 +105,7 @@ def greedy_best_first_search(task: GroundTask, heuristic: Heuristic, budget: Bud
                                   generated, evaluated, len(states), dead_ends=dead, initial_h=h0)
                 ht = h(t)
                 evaluated += 1
-                if not evaluated & CHECK_MASK:  # expensive heuristics: check often
+                if not evaluated & EVAL_CHECK_MASK:  # expensive heuristics: check often
                     limit = check(expanded, generated, evaluated, len(states))
                     if limit is not None:
                         return finish(task, budget, limit, None, expanded, generated, evaluated,

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from heapq import heappop, heappush
 
-from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
+from ocplan.search.budget import EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
 from ocplan.search.space import StateRegistry
@@ -117,7 +117,7 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                               generated, evaluated, len(states), dead_ends=dead, initial_h=h0)
             cur_h, cur_pref = evaluate(t)
             evaluated += 1
-            if not evaluated & CHECK_MASK:  # every evaluation, even of dead ends
+            if not evaluated & EVAL_CHECK_MASK:  # every evaluation, even of dead ends
                 limit = check(expanded, generated, evaluated, len(states))
                 if limit is not None:
                     return finish(task, budget, limit, None, expanded, generated, evaluated,
