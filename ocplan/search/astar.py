@@ -7,6 +7,8 @@ stays an integer.  An entry is stale when its f is no longer the state's
 current f (its g dropped since); stale entries are skipped when popped.
 The goal test happens at expansion, so with w = 1 and an admissible heuristic
 the plan is optimal, even if the heuristic is inconsistent (states reopen).
+Packing assumes h < 2**40 and fewer than 2**40 states (far beyond any
+task this pure-Python search can handle).
 """
 from __future__ import annotations
 
