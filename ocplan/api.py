@@ -21,7 +21,9 @@ from ocplan.search.result import Plan, SearchStats, Status
 #: The configuration used when nothing is asked for: fast, satisficing.
 DEFAULT_SEARCH = "lazy_gbfs"
 DEFAULT_HEURISTIC = "hff"
-#: The admissible configuration of ``--optimal``.
+#: ``--optimal`` runs ``ocplan.search.orbit.solve_optimal``: A* with symmetry
+#: reduction, LM-cut unless LM-cut is costly on the task (then blind first).
+#: With only one of search/heuristic given, the other defaults to these.
 OPTIMAL_SEARCH = "astar"
 OPTIMAL_HEURISTIC = "lmcut"
 
@@ -129,25 +131,41 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
 
     ``problem`` and ``domain`` are file paths or parsed ASTs; without ``domain``
     the domain file is looked up as ``ocplan solve`` does.  ``optimal=True``
-    picks an admissible configuration (A* with LM-cut) unless ``search`` and
-    ``heuristic`` say otherwise.  The status says ``SOLVED_OPTIMALLY`` only
+    picks an admissible configuration (A* with symmetry reduction; LM-cut, or
+    blind first where LM-cut is costly) unless ``search`` or ``heuristic`` say
+    otherwise.  The status says ``SOLVED_OPTIMALLY`` only
     when the configuration proves optimality.
     """
     t0 = time.perf_counter()
     dom, prob, domain_file, problem_file = load(domain, problem)
     t1 = time.perf_counter()
     from ocplan.search import solve_task
-    from ocplan.task.instantiate import instantiate as _instantiate
 
-    task = _instantiate(_unit_costs_without_metric(dom, prob), prob)
+    lifted = _unit_costs_without_metric(dom, prob)
+    if optimal:
+        # Structural symmetry (orbit search) pays off for optimal search; the
+        # task is closed under the group so that orbit A* stays complete.
+        from ocplan.search.symmetry import symmetric_instantiate
+
+        task = symmetric_instantiate(lifted, prob)
+    else:
+        from ocplan.task.instantiate import instantiate as _instantiate
+
+        task = _instantiate(lifted, prob)
     t2 = time.perf_counter()
-    if search is None:
-        search = OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH
-    if heuristic is None:
-        heuristic = OPTIMAL_HEURISTIC if optimal else DEFAULT_HEURISTIC
     remaining = None if time_limit is None else max(0.0, time_limit - (t2 - t0))
-    result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
-                        time_limit=remaining, memory_limit_mb=memory_limit_mb, progress=progress)
+    if optimal and search is None and heuristic is None:
+        from ocplan.search.orbit import solve_optimal
+
+        result = solve_optimal(task, time_limit=remaining, memory_limit_mb=memory_limit_mb,
+                               progress=progress)
+        search, heuristic = "astar", result.config.get("heuristic", "lmcut")
+    else:
+        search = search or (OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH)
+        heuristic = heuristic or (OPTIMAL_HEURISTIC if optimal else DEFAULT_HEURISTIC)
+        result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
+                            time_limit=remaining, memory_limit_mb=memory_limit_mb,
+                            progress=progress)
     t3 = time.perf_counter()
     stats: SearchStats = result.stats
     statistics = {
@@ -165,6 +183,10 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         **stats.extra,
     }
     config = {"search": search, "heuristic": heuristic}
+    if "phase" in result.config:
+        config["phase"] = result.config["phase"]
+    if getattr(task, "symmetry_info", None):
+        statistics.update(task.symmetry_info)
     if weight != 1.0:
         config["weight"] = weight
     return SolveResult(result.status, result.plan, domain_file, problem_file, config,

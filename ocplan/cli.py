@@ -153,7 +153,9 @@ def _write_plan_file(path: str, result, overwrite: bool) -> None:
               help="astar, gbfs, lazy_gbfs, bfs or ucs (default lazy_gbfs; astar with --optimal).")
 @click.option("--heuristic", "-H", default=None,
               help="blind, goalcount, hmax, hadd, hff or lmcut (default hff; lmcut with --optimal).")
-@click.option("--optimal", is_flag=True, help="Use an admissible configuration (A* with LM-cut).")
+@click.option("--optimal", is_flag=True,
+              help="Prove optimality: A* with symmetry reduction and LM-cut (blind first where "
+                   "LM-cut is costly).")
 @click.option("--weight", "-w", type=float, default=1.0, show_default=True,
               help="Weight of h in A* (weighted A* when > 1).")
 @click.option("--time-limit", type=click.FloatRange(min=0), default=None, help="Seconds.")
@@ -178,6 +180,8 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
         raise click.UsageError("--physics needs --validate")
     if weight < 1:
         raise click.UsageError("--weight must be at least 1")
+    if optimal and weight != 1:
+        raise click.UsageError("--optimal cannot be combined with --weight (weighted A* is not optimal)")
     overwrite = _may_overwrite_plan_file(plan_file) if plan_file else False
     progress = _Progress(not quiet and not as_json)
     try:
