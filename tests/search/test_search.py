@@ -118,8 +118,10 @@ def test_state_and_memory_limits_give_memout():
     task = counter_task(22)
     r = solve_task(task, "bfs", max_states=5000)
     assert r.status is Status.MEMOUT and r.stats.extra["states"] <= 5000 + 300
-    r = solve_task(task, "ucs", memory_limit_mb=1)  # the interpreter alone uses more
-    assert r.status is Status.MEMOUT
+    for search, heuristic in [("ucs", None), ("astar", "hmax"), ("gbfs", "goalcount"),
+                              ("lazy_gbfs", "hff")]:
+        r = solve_task(task, search, heuristic, memory_limit_mb=1)  # the interpreter uses more
+        assert r.status is Status.MEMOUT, search
 
 
 def test_zero_time_limit_times_out_at_once():
