@@ -30,7 +30,7 @@ from ocplan.task.strips import GroundTask
 BUCKET_MAX_COST = 100
 BUCKET_LIMIT = 1024
 COUNT_BITS = 8  # preconditions per operator < 256 in the packed counters
-STEP_COMPILE_AFTER = 1024  # relaxed-step calls answered by scanning before compiling
+STEP_COMPILE_AFTER = 256  # relaxed-step calls answered by scanning before compiling
 
 
 class RelaxedTask:
