@@ -126,7 +126,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
           search: str | None = None, heuristic: str | None = None, optimal: bool = False,
           weight: float = 1.0, time_limit: float | None = None,
           memory_limit_mb: float | None = None,
-          progress: Callable[[dict[str, Any]], None] | None = None) -> SolveResult:
+          progress: Callable[[dict[str, Any]], None] | None = None,
+          eliminate: bool = True) -> SolveResult:
     """Solve a planning problem.
 
     ``problem`` and ``domain`` are file paths or parsed ASTs; without ``domain``
@@ -134,7 +135,9 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     picks an admissible configuration (A* with symmetry reduction; LM-cut, or
     blind first where LM-cut is costly) unless ``search`` or ``heuristic`` say
     otherwise.  The status says ``SOLVED_OPTIMALLY`` only
-    when the configuration proves optimality.
+    when the configuration proves optimality.  A satisficing plan is shortened
+    by greedy action elimination (``ocplan.search.postprocess``) unless
+    ``eliminate=False``.
     """
     t0 = time.perf_counter()
     dom, prob, domain_file, problem_file = load(domain, problem)
@@ -166,6 +169,12 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
                             time_limit=remaining, memory_limit_mb=memory_limit_mb,
                             progress=progress)
+    plan = result.plan
+    raw_length = None if plan is None else len(plan)
+    if eliminate and plan is not None and result.status is not Status.SOLVED_OPTIMALLY:
+        from ocplan.search.postprocess import eliminate_actions
+
+        plan = eliminate_actions(task, plan)
     t3 = time.perf_counter()
     stats: SearchStats = result.stats
     statistics = {
@@ -182,6 +191,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         "evaluated": stats.evaluated,
         **stats.extra,
     }
+    if raw_length is not None and raw_length != len(plan):
+        statistics["plan_length_before_elimination"] = raw_length
     config = {"search": search, "heuristic": heuristic}
     if "phase" in result.config:
         config["phase"] = result.config["phase"]
@@ -189,5 +200,5 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         statistics.update(task.symmetry_info)
     if weight != 1.0:
         config["weight"] = weight
-    return SolveResult(result.status, result.plan, domain_file, problem_file, config,
+    return SolveResult(result.status, plan, domain_file, problem_file, config,
                        statistics, task.unit_cost)

@@ -166,9 +166,11 @@ def _write_plan_file(path: str, result, overwrite: bool) -> None:
 @click.option("--validate", "do_validate", is_flag=True,
               help="Validate the plan found (symbolically).")
 @click.option("--physics", is_flag=True, help="With --validate: also replay it in PyBullet.")
+@click.option("--raw-plan", is_flag=True,
+              help="Keep the plan as the search found it (no action elimination).")
 @click.option("--quiet", "-q", is_flag=True, help="No statistics on stderr.")
 def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memory_limit,
-          plan_file, as_json, do_validate, physics, quiet):
+          plan_file, as_json, do_validate, physics, raw_plan, quiet):
     """Solve PROBLEM and print the plan in IPC format.
 
     The plan goes to stdout, one (action arg ...) per line, then a cost line;
@@ -187,7 +189,7 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
     try:
         result = api.solve(problem, domain, search=search, heuristic=heuristic, optimal=optimal,
                            weight=weight, time_limit=time_limit, memory_limit_mb=memory_limit,
-                           progress=progress)
+                           progress=progress, eliminate=not raw_plan)
     finally:
         progress.close()
     verdict = None
@@ -223,7 +225,9 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
             f"{stats['generated']} generated, {stats['evaluated']} evaluated")
         if result.plan is not None:
             kind = "optimal" if result.optimal else "not proven optimal"
-            err(f"; plan: {len(result.plan)} steps, cost {result.cost} ({kind})")
+            raw = stats.get("plan_length_before_elimination")
+            shortened = f", {raw} before action elimination" if raw else ""
+            err(f"; plan: {len(result.plan)} steps, cost {result.cost} ({kind}{shortened})")
         else:
             err(f"; no plan: {_NO_PLAN[result.status.value]}")
         if verdict is not None:
