@@ -117,3 +117,9 @@ def test_a_plan_left_by_an_interrupted_run_is_not_overwritten(tmp_path):
     scalability.run_scalability(1, 2, seed=0, out_dir=tmp_path, jobs=1, plot=False, force=True,
                                 progress_stream=io.StringIO())
     assert plan.read_text().startswith("; domain:")
+
+
+def test_summary_reads_rows_from_a_csv(small_run):
+    out, result, _ = small_run
+    assert not (out / "results.partial.csv").exists()
+    assert scalability.summarize(_rows(out / "results.csv"))["encodings"] == result.summary["encodings"]

@@ -11,7 +11,8 @@ re-run or replayed in PyBullet (``ocplan validate --physics``).
 
 Workers are separate processes (``--jobs``); each reports one (instance,
 encoding) row, so the results do not depend on the number of jobs, only the
-timings do.
+timings do.  Rows are appended to ``results.partial.csv`` as they arrive (an
+interrupted run keeps them); ``results.csv`` is written, sorted, at the end.
 """
 from __future__ import annotations
 
@@ -152,7 +153,7 @@ def _prepare(out: Path, instances: int, blocks: int, seed: int, force: bool) -> 
     if out.exists() and not out.is_dir():
         raise InputError("--out must be a directory, but a file of that name exists", source=str(out))
     if not force:
-        earlier = [out / name for name in ("results.csv", "summary.md", "time-vs-length.png")]
+        earlier = [out / name for name in ("results.csv", "results.partial.csv", "summary.md", "time-vs-length.png")]
         earlier += [out / "plans" / enc / f"{generate.instance_name(blocks, seed + i)}.plan"
                     for i in range(instances) for enc in generate.ENCODINGS]
         for path in earlier:
@@ -211,30 +212,44 @@ def run_scalability(instances: int = 500, blocks: int = 4, seed: int = 0, out_di
             for i, s, files in prepared for enc in generate.ENCODINGS]
     bar = Progress(len(todo), progress_stream)
     rows: list[dict[str, Any]] = []
+    # Rows also go to a partial file as they arrive, so an interrupted run keeps them.
+    partial_csv = out / "results.partial.csv"
+    partial = partial_csv.open("w", newline="")
+    partial_writer = csv.DictWriter(partial, fieldnames=COLUMNS)
+    partial_writer.writeheader()
 
     def record(row: dict[str, Any]) -> None:
         rows.append(row)
+        partial_writer.writerow(row)
+        partial.flush()
         bar.step(f"({row['encoding']} #{row['instance']}: {row['plan_length'] or row['status']})")
         if on_progress:
             on_progress(len(rows), len(todo))
 
-    if jobs == 1:
-        for job in todo:
-            record(run_job(job))
-    else:
-        import multiprocessing
+    try:
+        if jobs == 1:
+            for job in todo:
+                record(run_job(job))
+        else:
+            import multiprocessing
 
-        # spawn: workers start clean (no inherited state), the same on every platform
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(run_job, job) for job in todo]
-            for future in as_completed(futures):
-                record(future.result())
+            # spawn: workers start clean (no inherited state), the same on every platform
+            pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+            try:
+                futures = [pool.submit(run_job, job) for job in todo]
+                for future in as_completed(futures):
+                    record(future.result())
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        partial.close()
     rows.sort(key=lambda r: (r["instance"], generate.ENCODINGS.index(r["encoding"])))
     results_csv = out / "results.csv"
     with results_csv.open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
+    partial_csv.unlink()
     wall = time.perf_counter() - t_start
     summary = summarize(rows)
     summary["wall_s"] = round(wall, 1)
@@ -265,7 +280,7 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
         times = [float(r["total_s"]) for r in solved]
         out["encodings"][enc] = {
             "instances": len(mine), "solved": len(solved),
-            "valid": sum(bool(r["valid"]) for r in solved),
+            "valid": sum(r["valid"] in (True, "True") for r in solved),   # rows from a CSV hold strings
             "median_total_s": round(_median(times), 4),
             "mean_total_s": round(statistics.fmean(times), 4) if times else math.nan,
             "max_total_s": round(max(times), 4) if times else math.nan,
