@@ -18,14 +18,13 @@ from ocplan.library import library_domain_file
 from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
 from ocplan.search.result import Plan, SearchStats, Status
 
-#: The configuration used when nothing is asked for: fast, satisficing.
+#: The configuration used when nothing is asked for: fast, satisficing
+#: (lazy GBFS with hFF and preferred operators, the search's defaults).
 DEFAULT_SEARCH = "lazy_gbfs"
-DEFAULT_HEURISTIC = "hff"
 #: ``--optimal`` runs ``ocplan.search.orbit.solve_optimal``: A* with symmetry
 #: reduction, LM-cut unless LM-cut is costly on the task (then blind first).
-#: With only one of search/heuristic given, the other defaults to these.
+#: With only a heuristic given, the search is A*.
 OPTIMAL_SEARCH = "astar"
-OPTIMAL_HEURISTIC = "lmcut"
 
 PathLike = str | Path
 
@@ -124,7 +123,7 @@ def instantiate(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Pr
 
 def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None = None, *,
           search: str | None = None, heuristic: str | None = None, optimal: bool = False,
-          weight: float = 1.0, time_limit: float | None = None,
+          weight: float | None = None, time_limit: float | None = None,
           memory_limit_mb: float | None = None,
           progress: Callable[[dict[str, Any]], None] | None = None,
           eliminate: bool = True) -> SolveResult:
@@ -164,8 +163,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
                                progress=progress)
         search, heuristic = "astar", result.config.get("heuristic", "lmcut")
     else:
+        # A heuristic left open is the search's own default (hff, or lmcut for astar).
         search = search or (OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH)
-        heuristic = heuristic or (OPTIMAL_HEURISTIC if optimal else DEFAULT_HEURISTIC)
         result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
                             time_limit=remaining, memory_limit_mb=memory_limit_mb,
                             progress=progress)
@@ -193,12 +192,14 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     }
     if raw_length is not None and raw_length != len(plan):
         statistics["plan_length_before_elimination"] = raw_length
-    config = {"search": search, "heuristic": heuristic}
-    if "phase" in result.config:
-        config["phase"] = result.config["phase"]
+    config = {"search": result.config.get("search", search),
+              "heuristic": result.config.get("heuristic", heuristic)}
+    for key in ("phase", "preferred"):
+        if key in result.config:
+            config[key] = result.config[key]
     if getattr(task, "symmetry_info", None):
         statistics.update(task.symmetry_info)
-    if weight != 1.0:
-        config["weight"] = weight
+    if result.config.get("weight") not in (None, 1, 1.0):
+        config["weight"] = result.config["weight"]
     return SolveResult(result.status, plan, domain_file, problem_file, config,
                        statistics, task.unit_cost)

@@ -150,14 +150,15 @@ def _write_plan_file(path: str, result, overwrite: bool) -> None:
               help="Domain file (default: domain.pddl beside PROBLEM, the IPC per-problem "
                    "names, else the shipped library by the problem's :domain).")
 @click.option("--search", "-s", default=None,
-              help="astar, gbfs, lazy_gbfs, bfs or ucs (default lazy_gbfs; astar with --optimal).")
+              help="astar, wastar, gbfs, lazy_gbfs, bfs or ucs (default lazy_gbfs; astar with "
+                   "--optimal).")
 @click.option("--heuristic", "-H", default=None,
               help="blind, goalcount, hmax, hadd, hff or lmcut (default hff; lmcut with --optimal).")
 @click.option("--optimal", is_flag=True,
               help="Prove optimality: A* with symmetry reduction and LM-cut (blind first where "
                    "LM-cut is costly).")
-@click.option("--weight", "-w", type=float, default=1.0, show_default=True,
-              help="Weight of h in A* (weighted A* when > 1).")
+@click.option("--weight", "-w", type=float, default=None,
+              help="Weight of h for astar/wastar (weighted A* when > 1; wastar's default is 5).")
 @click.option("--time-limit", type=click.FloatRange(min=0), default=None, help="Seconds.")
 @click.option("--memory-limit", type=click.FloatRange(min=1), default=None, help="MiB.")
 @click.option("--plan-file", "-o", type=click.Path(dir_okay=False),
@@ -180,9 +181,9 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
 
     if physics and not do_validate:
         raise click.UsageError("--physics needs --validate")
-    if weight < 1:
+    if weight is not None and weight < 1:
         raise click.UsageError("--weight must be at least 1")
-    if optimal and weight != 1:
+    if optimal and weight not in (None, 1):
         raise click.UsageError("--optimal cannot be combined with --weight (weighted A* is not optimal)")
     overwrite = _may_overwrite_plan_file(plan_file) if plan_file else False
     progress = _Progress(not quiet and not as_json)
@@ -218,7 +219,9 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
     if not quiet:
         err = lambda s: click.echo(s, err=True)  # noqa: E731
         err(f"; domain: {result.domain_file}")
-        err(f"; configuration: {result.config['search']} + {result.config['heuristic']}")
+        err("; configuration: " + " + ".join(
+            str(v) if k in ("search", "heuristic") else f"{k}={v}"
+            for k, v in result.config.items() if v is not None))
         err(f"; instantiation: {stats['instantiate_s']:.3f} s, {stats['facts']} facts, "
             f"{stats['operators']} operators (parsing {stats['parse_s']:.3f} s)")
         err(f"; search: {stats['search_s']:.3f} s, {stats['expanded']} expanded, "
