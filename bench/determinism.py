@@ -77,8 +77,10 @@ def main(argv: list[str] | None = None) -> int:
                 same = distinct <= 1 and len(set(statuses)) == 1
                 if cfg.planner == "ocplan" and not same:
                     ocplan_ok = False
+                verdict = ("yes" if plans else "yes (no plan: " + statuses[0] + ")") if same \
+                    else "NO"
                 table.append((cfg.name, prob.key, f"{len(plans)}/{len(seeds)}", distinct,
-                              ",".join(map(str, lengths)) or "-", "yes" if same else "NO"))
+                              ",".join(map(str, lengths)) or "-", verdict))
 
     lines = ["# Plans across PYTHONHASHSEED values", "",
              f"- date: {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M UTC}",
