@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ocplan.errors import InputError
+from ocplan.files import read_text
 
 FORMAT = "ocplan-scene"
 SHAPES = ("box", "cylinder")
@@ -121,10 +122,7 @@ def scene_from_json(data: Any, source: str = "<scene>") -> Scene:
 
 def load_scene(path: str | Path) -> Scene:
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read scene file: {e.strerror}", source=str(p)) from None
+    text = read_text(p, "scene")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:

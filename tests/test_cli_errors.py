@@ -17,7 +17,7 @@ def run(*args, cwd=None):
 def test_missing_problem_file(tmp_path):
     proc = run("solve", str(tmp_path / "nope.pddl"), "--domain", str(tmp_path / "d.pddl"))
     assert proc.returncode == exitcodes.INPUT_ERROR
-    assert "no such file" in proc.stderr and proc.stderr.count("\n") == 1
+    assert "PDDL file not found" in proc.stderr and proc.stderr.count("\n") == 1
 
 
 def test_no_domain_found(tmp_path):

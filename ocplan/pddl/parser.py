@@ -17,6 +17,7 @@ from ocplan.errors import (
     Span,
     UnsupportedFeature,
 )
+from ocplan.files import read_text
 from ocplan.pddl import ast
 from ocplan.pddl.sexpr import SExpr, SList, Token, read
 
@@ -576,34 +577,18 @@ def _untyped_scope(objects, init_nodes, goal_node) -> _Scope:
 
 # --------------------------------------------------------------------------- files
 
-def _read_file(path: str | Path) -> str:
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError("no such file", source=str(p)) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, not a PDDL file", source=str(p)) from None
-    except OSError as e:
-        raise InputError(f"cannot read file: {e.strerror}", source=str(p)) from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError(f"not a text file (invalid UTF-8 at byte {e.start})", source=str(p)) from None
-
-
 def parse_domain_file(path: str | Path) -> ast.Domain:
-    return parse_domain(_read_file(path), str(path))
+    return parse_domain(read_text(path, "PDDL"), str(path))
 
 
 def parse_problem_file(path: str | Path, domain: ast.Domain | None = None) -> ast.Problem:
-    return parse_problem(_read_file(path), str(path), domain)
+    return parse_problem(read_text(path, "PDDL"), str(path), domain)
 
 
 def read_domain_name(path: str | Path) -> str | None:
     """The ``(:domain NAME)`` of a problem file, or None if it cannot be read."""
     try:
-        root = _one_definition(_read_file(path), str(path))
+        root = _one_definition(read_text(path, "PDDL"), str(path))
     except (InputError, PDDLSyntaxError):
         return None
     for node in root.items[2:]:

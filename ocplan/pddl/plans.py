@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from ocplan.errors import InputError, PlanFormatError, Span
+from ocplan.files import read_text
 
 HEADER_DOMAIN = "domain"
 HEADER_PROBLEM = "problem"
@@ -204,17 +205,7 @@ def _resolve(path: str, base_dir: str | Path | None) -> str:
 def read_plan_file(path: str | Path) -> PlanFile:
     """Read and parse a plan file; a missing or unreadable file is an ``InputError``."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError("plan file not found", source=str(p)) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, not a plan file", source=str(p)) from None
-    except UnicodeDecodeError:
-        raise InputError("not a text file", source=str(p)) from None
-    except OSError as e:
-        raise InputError(f"cannot read plan file: {e.strerror}", source=str(p)) from None
-    return parse_plan(text, str(p), base_dir=p.parent)
+    return parse_plan(read_text(p, "plan"), str(p), base_dir=p.parent)
 
 
 # --------------------------------------------------------------------------- writing

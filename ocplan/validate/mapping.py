@@ -53,6 +53,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from ocplan.errors import InputError
+from ocplan.files import read_text
 from ocplan.pddl.ast import Domain
 
 FORMAT = "ocplan-physics"
@@ -282,12 +283,7 @@ def mapping_from_json(data: Any, source: str = "<physics>", domain: Domain | Non
 
 def load_mapping(path: str | Path, domain: Domain | None = None) -> PhysicsMapping:
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError("physics mapping file not found", source=str(p)) from None
-    except OSError as e:
-        raise InputError(f"cannot read physics mapping: {e.strerror}", source=str(p)) from None
+    text = read_text(p, "physics mapping")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:

@@ -117,7 +117,7 @@ def test_unbalanced_close_paren_points_at_it():
 
 
 def test_missing_file_is_an_input_error(tmp_path):
-    with pytest.raises(InputError, match="no such file"):
+    with pytest.raises(InputError, match="PDDL file not found"):
         parse_domain_file(tmp_path / "nope.pddl")
 
 
