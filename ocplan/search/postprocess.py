@@ -6,10 +6,21 @@ tries to drop each step; the steps that the removal makes inapplicable are
 dropped too; if the rest still reaches the goal, the shorter plan is kept.
 The result is never longer or costlier than the input and is always valid
 (every kept step is checked against the state it is applied in).
+
+Then plan neighbourhood graph search (Nakhost and Müller, 2010): the states
+within ``depth`` steps of the plan's states form a graph, and the cheapest
+path from the initial state to a goal state in it replaces the plan when it is
+cheaper; depths 1, 2, ... while the graph stays under a node budget (counted
+in states, so the result never depends on the machine's speed).  This finds
+what elimination cannot: a detour replaced by different steps (oc paper-16:
+32 -> 18 steps, hybrid paper-16: 30 -> 16).
 """
 from __future__ import annotations
 
+from heapq import heappop, heappush
+
 from ocplan.search.result import Plan, PlanStep
+from ocplan.search.heuristics.base import make_decoder
 from ocplan.task.strips import GroundTask
 
 
@@ -36,11 +47,142 @@ def _try_without(task: GroundTask, ops: list[int], skip: int) -> list[int] | Non
     return kept if task.is_goal(state) else None
 
 
-def eliminate_actions(task: GroundTask, plan: Plan) -> Plan:
-    """Greedy action elimination until no single removal helps."""
+NEIGHBOURHOOD_NODES = 2000  # states per neighbourhood graph (oc paper-16 depth 2: ~1,450)
+MAX_DEPTH = 4
+
+
+def eliminate_actions(task: GroundTask, plan: Plan, neighbourhood: bool = True,
+                      max_nodes: int = NEIGHBOURHOOD_NODES) -> Plan:
+    """Greedy action elimination, then (``neighbourhood=True``) plan
+    neighbourhood graph search, then elimination again when that helped."""
     ops = _operator_ids(task, plan)
     if ops is None:
         return plan
+    ops = _eliminate(task, ops)
+    if neighbourhood and ops:
+        better = improve_by_neighbourhood(task, ops, max_nodes)
+        if better is not ops:
+            ops = _eliminate(task, better)
+    steps = tuple(PlanStep(task.operators[o].name, task.operators[o].args) for o in ops)
+    return Plan(steps, sum(task.cost[o] for o in ops))
+
+
+def _plan_cost(task: GroundTask, ops: list[int]) -> int:
+    cost = task.cost
+    return sum(cost[o] for o in ops)
+
+
+def improve_by_neighbourhood(task: GroundTask, ops: list[int],
+                             max_nodes: int = NEIGHBOURHOOD_NODES) -> list[int]:
+    """Plan neighbourhood graph search at depths 1, 2, ... (``ops`` valid):
+    returns a cheaper valid plan, or ``ops`` itself (the same object)."""
+    best = ops
+    best_cost = _plan_cost(task, ops)
+    for depth in range(1, MAX_DEPTH + 1):
+        path, complete = _neighbourhood_shortest(task, best, depth, max_nodes, best_cost)
+        if path is not None and _plan_cost(task, path) < best_cost:
+            best, best_cost = path, _plan_cost(task, path)
+        if not complete:
+            break  # the node budget cut this depth: deeper ones would be cut too
+    return best
+
+
+def _neighbourhood_shortest(task: GroundTask, ops: list[int], depth: int, max_nodes: int,
+                            bound: float = float("inf")) -> tuple[list[int] | None, bool]:
+    """Cheapest path from init to a goal inside the states within ``depth``
+    steps of the plan's states, if one costs less than ``bound``; and whether
+    the layers were built in full."""
+    succ = _indexed_successors(task)
+    keep = [~d for d in task.del_mask]
+    add, cost = task.add_mask, task.cost
+    s = task.init
+    nodes = {s}
+    frontier = [s]
+    for o in ops:
+        s = (s & keep[o]) | add[o]
+        if s not in nodes:
+            nodes.add(s)
+            frontier.append(s)
+    edges: dict[int, list[tuple[int, int]]] = {}
+    complete = True
+    for _ in range(depth):
+        layer = []
+        for u in frontier:
+            out = edges[u] = [((u & keep[o]) | add[o], o) for o in succ(u)]
+            for t, _o in out:
+                if t not in nodes:
+                    if len(nodes) >= max_nodes:
+                        complete = False
+                        continue
+                    nodes.add(t)
+                    layer.append(t)
+        frontier = layer
+    # Dijkstra over the graph (edges of the last layer computed on demand);
+    # ties broken by insertion order, so the result is deterministic.
+    gm, gn = task.goal_mask, task.goal_neg_mask
+    dist = {task.init: 0}
+    back: dict[int, tuple[int, int]] = {}
+    heap = [(0, 0, task.init)]
+    counter = 1
+    while heap:
+        d, _, u = heappop(heap)
+        if d > dist[u]:
+            continue
+        if (u & gm) == gm and not (u & gn):
+            path = []
+            while u in back:
+                u, o = back[u]
+                path.append(o)
+            path.reverse()
+            return path, complete
+        out = edges.get(u)
+        if out is None:
+            out = edges[u] = [((u & keep[o]) | add[o], o) for o in succ(u)]
+        for t, o in out:
+            if t in nodes:
+                nd = d + cost[o]
+                if nd < bound and nd < dist.get(t, nd + 1):
+                    dist[t] = nd
+                    back[t] = (u, o)
+                    heappush(heap, (nd, counter, t))
+                    counter += 1
+    return None, complete
+
+
+def _indexed_successors(task: GroundTask):
+    """``state -> sorted applicable operator ids``, each operator filed under
+    its precondition needed by the fewest operators (a rarely true fact, as a
+    rule): ~0.1 ms per state on 18k operators, and no tree to compile (the
+    search's compiled tree costs ~0.8 s to build on such tasks)."""
+    n = task.n_facts
+    needed = [0] * n
+    for op in task.operators:
+        for f in op.pre:
+            needed[f] += 1
+    filed: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
+    free = []
+    for o, op in enumerate(task.operators):
+        if op.pre:
+            key = min(op.pre, key=lambda f: (needed[f], f))
+            filed[key].append((o, task.pre_mask[o], task.neg_mask[o]))
+        else:
+            free.append((o, 0, task.neg_mask[o]))
+    decode = make_decoder(n)
+
+    def applicable(state, filed=filed, free=free, decode=decode):
+        r = [o for o, pm, nm in free if not state & nm]
+        for f in decode(state):
+            for o, pm, nm in filed[f]:
+                if (state & pm) == pm and not state & nm:
+                    r.append(o)
+        r.sort()
+        return r
+
+    return applicable
+
+
+def _eliminate(task: GroundTask, ops: list[int]) -> list[int]:
+    """Greedy action elimination until no single removal helps."""
     cost = task.cost
     improved = True
     while improved:
@@ -53,5 +195,4 @@ def eliminate_actions(task: GroundTask, plan: Plan) -> Plan:
                 improved = True
             else:
                 i += 1
-    steps = tuple(PlanStep(task.operators[o].name, task.operators[o].args) for o in ops)
-    return Plan(steps, sum(cost[o] for o in ops))
+    return ops

@@ -24,7 +24,7 @@ ADMISSIBLE = [BlindHeuristic, HMaxHeuristic, LMCutHeuristic]
 def test_declared_properties():
     assert [h.name for h in ALL] == ["blind", "goalcount", "hmax", "hadd", "hff", "lmcut"]
     assert {h for h in ALL if h.admissible} == set(ADMISSIBLE)
-    assert {h for h in ALL if h.preferred_operators} == {HFFHeuristic}
+    assert {h for h in ALL if h.preferred_operators} == {HFFHeuristic, HAddHeuristic}
 
 
 @pytest.mark.parametrize("unit,expected", [
@@ -196,3 +196,22 @@ def test_compiled_relaxed_step_equals_scanning():
                 if (s & task.pre_mask[o]) == task.pre_mask[o]:
                     expected |= task.add_mask[o]
             assert compiled(s) == expected
+
+
+@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("costs", [False, True])
+def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
+    from ocplan.search.heuristics.relaxation import RelaxedTask, _hadd_function
+
+    task = random_task(seed, n_facts=8, n_ops=18, costs=costs, zero_costs=costs)
+    fast = HAddHeuristic(task)
+    heap = _hadd_function(RelaxedTask(task))
+    for s in reachable_states(task):
+        assert fast(s) == heap(s), s
+        h, preferred = fast.preferred_function(s)
+        assert h == heap(s)
+        # Preferred operators: relaxed-plan operators applicable (positive conditions).
+        for o in preferred:
+            assert (s & task.pre_mask[o]) == task.pre_mask[o]
+        if h == math.inf:
+            assert not preferred

@@ -178,12 +178,42 @@ class HMaxHeuristic(Heuristic):
         self.function = _hmax_mask_function(task, rt) if rt.unit_cost else _hmax_function(rt)
 
 
+def _bucket_ok(rt: RelaxedTask) -> bool:
+    """The bucket Dijkstra handles small integer costs and < 256 preconditions."""
+    return (max(rt.costs, default=0) <= BUCKET_MAX_COST
+            and all(isinstance(c, int) for c in rt.costs)
+            and max(rt.pre_count, default=0) < 1 << COUNT_BITS)
+
+
 class HAddHeuristic(Heuristic):
+    """hadd; its preferred operators (as Fast Downward's add()) are those of the
+    relaxed plan of hadd best supporters whose positive preconditions hold.
+    Small integer costs use the bucket-queue Dijkstra (same values as the heap
+    one, ``_hadd_function``, 1.1-1.3x faster per call on 18k-operator tasks)."""
+
     name = "hadd"
+    preferred_operators = True
 
     def __init__(self, task: GroundTask) -> None:
         super().__init__(task)
-        self.function = _hadd_function(RelaxedTask(task))
+        rt = RelaxedTask(task)
+        if _bucket_ok(rt):
+            self.function = _hff_bucket_functions(rt, _hadd_value)
+            both = _hff_bucket_functions(rt, _hadd_and_preferred)
+        else:
+            self.function = _hadd_function(rt)
+            plan_fn = _hff_functions(rt)
+            hadd = self.function
+
+            def both(state, plan_fn=plan_fn, hadd=hadd):  # two passes: rare (big costs)
+                h = hadd(state)
+                return h, (plan_fn(state)[1] if h != INF else ())
+
+        def hadd_preferred(state, both=both, pre_mask=rt.pre_mask):
+            h, plan = both(state)
+            return h, [o for o in plan if (state & pre_mask[o]) == pre_mask[o]]
+
+        self.preferred_function = hadd_preferred
 
 
 def _hff_functions(rt: RelaxedTask):
@@ -244,15 +274,23 @@ def _hff_functions(rt: RelaxedTask):
     return hff_plan
 
 
-def _hff_bucket_functions(rt: RelaxedTask):
+def _hff_bucket_functions(rt: RelaxedTask, finish=None):
     """hFF with hadd best supporters, Dijkstra on a bucket queue (one list per
     integer cost below ``BUCKET_LIMIT``, kept between calls): appends instead of
     heap operations, and facts of equal cost leave in the order they were
     reached (FIFO), as in pyperplan and Fast Downward.  Costs from
     ``BUCKET_LIMIT`` on (hadd can grow exponentially) go to a heap of
-    ``cost << shift | fact`` ints, processed after the buckets."""
+    ``cost << shift | fact`` ints, processed after the buckets.
+
+    ``finish(goals, sup, pre, costs, dist)`` makes the result once the goals are
+    reached (default: the relaxed plan, ``_extract``; ``_hadd_value`` for hadd);
+    an unreachable goal gives ``finish.unreachable``."""
     goals, n_goals = rt.goals, len(rt.goals)
     supporter = [-1] * rt.n_facts
+    if finish is None:
+        finish = _extract_with_dist
+    unreachable = getattr(finish, "unreachable", (INF, ()))
+    empty = getattr(finish, "empty", (0, ()))
     # One int per operator packs two counters: the precondition cost sum so far
     # above COUNT_BITS, and the preconditions still unreached below; one list
     # update per (fact, operator) instead of two.
@@ -265,9 +303,10 @@ def _hff_bucket_functions(rt: RelaxedTask):
                         no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
                         n_goals=n_goals, sup=supporter, bk=buckets, limit=BUCKET_LIMIT,
                         shift=rt.shift, fmask=rt.fact_mask, heappush=heappush,
-                        heappop=heappop):
+                        heappop=heappop, finish=finish, unreachable=unreachable,
+                        empty=empty):
         if not n_goals:
-            return 0, ()
+            return empty
         facts = decode(state)
         dist = inf_dist[:]
         packed = packed0[:]
@@ -341,10 +380,28 @@ def _hff_bucket_functions(rt: RelaxedTask):
                             sup[a] = o
                             heappush(overflow, (oc << shift) | a)
         if todo:
-            return INF, ()
-        return _extract(goals, sup, pre, costs)
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
 
     return hff_bucket_plan
+
+
+def _extract_with_dist(goals, sup, pre, costs, dist):
+    return _extract(goals, sup, pre, costs)
+
+
+def _hadd_value(goals, sup, pre, costs, dist):
+    """hadd from the bucket Dijkstra: the sum of the goals' costs."""
+    return sum([dist[g] for g in goals])
+
+
+_hadd_value.unreachable = INF  # type: ignore[attr-defined]
+_hadd_value.empty = 0  # type: ignore[attr-defined]
+
+
+def _hadd_and_preferred(goals, sup, pre, costs, dist):
+    """(hadd, the hadd-supporter relaxed plan): preferred operators come from the plan."""
+    return sum([dist[g] for g in goals]), _extract(goals, sup, pre, costs)[1]
 
 
 def _hff_unit_functions(rt: RelaxedTask):
@@ -671,8 +728,7 @@ class HFFHeuristic(Heuristic):
         else:
             if variant == "counters":
                 plan_fn = _hff_unit_functions(rt)
-            elif (max(rt.costs, default=0) <= BUCKET_MAX_COST
-                  and max(rt.pre_count, default=0) < 1 << COUNT_BITS):
+            elif _bucket_ok(rt):
                 plan_fn = _hff_bucket_functions(rt)
             else:
                 plan_fn = _hff_functions(rt)
