@@ -20,7 +20,7 @@ from __future__ import annotations
 from heapq import heappop, heappush
 
 from ocplan.search.result import Plan, PlanStep
-from ocplan.search.heuristics.base import make_decoder
+from ocplan.search.successors import indexed_applicable
 from ocplan.task.strips import GroundTask
 
 
@@ -92,7 +92,7 @@ def _neighbourhood_shortest(task: GroundTask, ops: list[int], depth: int, max_no
     """Cheapest path from init to a goal inside the states within ``depth``
     steps of the plan's states, if one costs less than ``bound``; and whether
     the layers were built in full."""
-    succ = _indexed_successors(task)
+    succ = indexed_applicable(task)  # no tree to compile for a few thousand states
     keep = [~d for d in task.del_mask]
     add, cost = task.add_mask, task.cost
     s = task.init
@@ -147,38 +147,6 @@ def _neighbourhood_shortest(task: GroundTask, ops: list[int], depth: int, max_no
                     heappush(heap, (nd, counter, t))
                     counter += 1
     return None, complete
-
-
-def _indexed_successors(task: GroundTask):
-    """``state -> sorted applicable operator ids``, each operator filed under
-    its precondition needed by the fewest operators (a rarely true fact, as a
-    rule): ~0.1 ms per state on 18k operators, and no tree to compile (the
-    search's compiled tree costs ~0.8 s to build on such tasks)."""
-    n = task.n_facts
-    needed = [0] * n
-    for op in task.operators:
-        for f in op.pre:
-            needed[f] += 1
-    filed: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
-    free = []
-    for o, op in enumerate(task.operators):
-        if op.pre:
-            key = min(op.pre, key=lambda f: (needed[f], f))
-            filed[key].append((o, task.pre_mask[o], task.neg_mask[o]))
-        else:
-            free.append((o, 0, task.neg_mask[o]))
-    decode = make_decoder(n)
-
-    def applicable(state, filed=filed, free=free, decode=decode):
-        r = [o for o, pm, nm in free if not state & nm]
-        for f in decode(state):
-            for o, pm, nm in filed[f]:
-                if (state & pm) == pm and not state & nm:
-                    r.append(o)
-        r.sort()
-        return r
-
-    return applicable
 
 
 def _eliminate(task: GroundTask, ops: list[int]) -> list[int]:

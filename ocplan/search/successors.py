@@ -30,6 +30,41 @@ from ocplan.task.strips import GroundTask, bits
 MAX_DEPTH = 40  # literals per operator tested in the tree; the rest by masks
 
 
+def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
+    """``state -> sorted applicable operator ids`` without a tree: each operator
+    is filed under its positive precondition needed by the fewest operators
+    (as a rule a rarely true fact), and a state checks only the operators filed
+    under its true facts.  Built in ~25 ms for 18k operators, ~0.1 ms per state
+    there (a full scan: ~2 ms; the compiled tree: ~0.8 s to build)."""
+    n = task.n_facts
+    needed = [0] * n
+    for op in task.operators:
+        for f in op.pre:
+            needed[f] += 1
+    filed: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
+    free = []
+    for o, op in enumerate(task.operators):
+        if op.pre:
+            key = min(op.pre, key=lambda f: (needed[f], f))
+            filed[key].append((o, task.pre_mask[o], task.neg_mask[o]))
+        else:
+            free.append((o, task.neg_mask[o]))
+    from ocplan.search.heuristics.base import make_decoder
+
+    decode = make_decoder(n)
+
+    def applicable(state, filed=filed, free=free, decode=decode):
+        r = [o for o, nm in free if not state & nm]
+        for f in decode(state):
+            for o, pm, nm in filed[f]:
+                if (state & pm) == pm and not state & nm:
+                    r.append(o)
+        r.sort()
+        return r
+
+    return applicable
+
+
 class NaiveSuccessors:
     """Scans every operator: slow, obviously correct, the parity reference."""
 
@@ -62,18 +97,19 @@ class SuccessorGenerator:
             assert self._tree is not None
             self._fn = self._tree
             return
-        ops = list(zip(range(self.n_ops), task.pre_mask, task.neg_mask))
+        indexed = indexed_applicable(task)
         holder: list = [None]
         calls = [0]
 
-        def applicable(state, holder=holder, calls=calls, ops=ops, limit=compile_after):
+        def applicable(state, holder=holder, calls=calls, indexed=indexed,
+                       limit=compile_after):
             tree = holder[0]
             if tree is not None:
                 return tree(state)
             calls[0] += 1
             if calls[0] >= limit:
                 holder[0] = self._compile()
-            return [o for o, pm, nm in ops if (state & pm) == pm and not (state & nm)]
+            return indexed(state)
 
         self._fn = applicable
 

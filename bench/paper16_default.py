@@ -1,0 +1,132 @@
+"""The default `ocplan solve` against Fast Downward's lazy greedy search with
+hFF and preferred operators, on the paper's 16-step problems (oc and hybrid).
+
+Issue 3's target (oc encoding): ocplan's whole-process wall time at most 0.25x
+Fast Downward's, with a plan of at most 18 steps.  Every run is a whole
+process (start-up, parsing, instantiation, search, post-processing), timed by
+wall clock and by the child's user CPU (the machine is shared; user CPU shows
+what the wall time hides).  Runs are interleaved (ocplan, FD, ocplan, FD, ...)
+so both see the same load; the table holds medians and their ratios.
+
+    /work/venv/bin/python bench/paper16_default.py [--runs 3] [--out FILE.md]
+        [-- EXTRA OCPLAN ARGS, e.g. --search gbfs --heuristic hadd]
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PYTHON = sys.executable
+PROBLEMS = ("domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl")
+FD_ARGS = ["--evaluator", "h=ff()", "--search", "lazy_greedy([h],preferred=[h])"]
+TIMEOUT_S = 300
+
+
+def fast_downward_script() -> Path:
+    spec = importlib.util.find_spec("up_fast_downward")
+    if spec is None or not spec.submodule_search_locations:
+        sys.exit("up_fast_downward is not installed in this Python")
+    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
+
+
+def timed(cmd: list[str], cwd: str) -> tuple[float, float, subprocess.CompletedProcess]:
+    """(wall s, the child's user CPU s, the process); killed after TIMEOUT_S."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc = subprocess.CompletedProcess(cmd, None, "", f"killed after {TIMEOUT_S} s")
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, after.ru_utime - before.ru_utime, proc
+
+
+def run_fast_downward(problem: str) -> dict:
+    domain = str(Path(problem).parent / "domain.pddl")
+    with tempfile.TemporaryDirectory() as tmp:  # FD writes output.sas and sas_plan here
+        wall, user, proc = timed([PYTHON, str(fast_downward_script()), str(ROOT / domain),
+                                  str(ROOT / problem), *FD_ARGS], tmp)
+    length = re.search(r"Plan length: (\d+) step", proc.stdout)
+    return {"wall": wall, "user": user, "steps": int(length.group(1)) if length else None,
+            **({} if length else {"error": (proc.stderr or proc.stdout)[-300:]})}
+
+
+def run_ocplan(problem: str, extra: list[str]) -> dict:
+    cmd = [PYTHON, "-m", "ocplan", "solve", problem, "--json", *extra]
+    wall, user, proc = timed(cmd, str(ROOT))
+    try:
+        data = json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        return {"wall": wall, "user": user, "steps": None,
+                "error": (proc.stderr or proc.stdout)[-300:]}
+    plan = data.get("plan")
+    stats = data.get("statistics", {})
+    return {"wall": wall, "user": user, "steps": None if plan is None else len(plan),
+            "raw_steps": stats.get("plan_length_before_elimination"),
+            "expanded": stats.get("expanded"), "config": data.get("config")}
+
+
+def median(rows: list[dict], key: str):
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return statistics.median(values) if values else None
+
+
+def fmt(x, spec: str = ".2f") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--out", default=None, help="also write the Markdown table here")
+    ap.add_argument("extra", nargs="*", help="extra `ocplan solve` arguments (after --)")
+    args = ap.parse_args()
+    lines = [f"# default `ocplan solve` vs Fast Downward lazy_greedy(ff, preferred), "
+             f"medians of {args.runs} interleaved runs", "",
+             f"load average at start: {os.getloadavg()[0]:.2f}; ocplan extra args: "
+             f"{' '.join(args.extra) or '(none)'}", "",
+             "| problem | planner | wall s | user s | steps | notes |", "|---|---|---|---|---|---|"]
+    verdicts = []
+    for problem in PROBLEMS:
+        ours, fd = [], []
+        for _ in range(args.runs):
+            ours.append(run_ocplan(problem, args.extra))
+            fd.append(run_fast_downward(problem))
+        o, f = ours[-1], fd[-1]
+        lines.append(f"| {problem} | ocplan | {fmt(median(ours, 'wall'))} | "
+                     f"{fmt(median(ours, 'user'))} | {o['steps']} | search plan "
+                     f"{o.get('raw_steps')} steps, {o.get('expanded')} expanded, "
+                     f"{o.get('config')} {o.get('error', '')} |")
+        lines.append(f"| {problem} | fast-downward | {fmt(median(fd, 'wall'))} | "
+                     f"{fmt(median(fd, 'user'))} | {f['steps']} | {f.get('error', '')} |")
+        mw, fw = median(ours, "wall"), median(fd, "wall")
+        mu, fu = median(ours, "user"), median(fd, "user")
+        rw = mw / fw if mw and fw else None
+        ru = mu / fu if mu and fu else None
+        lines.append(f"| {problem} | ratio ocplan/FD | {fmt(rw)} | {fmt(ru)} | | |")
+        if problem.startswith("domains/oc/"):
+            ok = rw is not None and rw <= 0.25 and o["steps"] is not None and o["steps"] <= 18
+            verdicts.append(f"oc target (wall ratio <= 0.25 and <= 18 steps): "
+                            f"{'met' if ok else 'NOT met'} (ratio {fmt(rw)}, "
+                            f"{o['steps']} steps)")
+    lines += [""] + verdicts
+    text = "\n".join(lines)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
