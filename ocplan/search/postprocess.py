@@ -78,8 +78,10 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     returns a cheaper valid plan, or ``ops`` itself (the same object)."""
     best = ops
     best_cost = _plan_cost(task, ops)
+    succ = indexed_applicable(task)  # no tree to compile for a few thousand states
     for depth in range(1, MAX_DEPTH + 1):
-        path, complete = _neighbourhood_shortest(task, best, depth, max_nodes, best_cost)
+        path, complete = _neighbourhood_shortest(task, succ, best, depth, max_nodes,
+                                                 best_cost)
         if path is not None and _plan_cost(task, path) < best_cost:
             best, best_cost = path, _plan_cost(task, path)
         if not complete:
@@ -87,12 +89,11 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     return best
 
 
-def _neighbourhood_shortest(task: GroundTask, ops: list[int], depth: int, max_nodes: int,
+def _neighbourhood_shortest(task: GroundTask, succ, ops: list[int], depth: int, max_nodes: int,
                             bound: float = float("inf")) -> tuple[list[int] | None, bool]:
     """Cheapest path from init to a goal inside the states within ``depth``
     steps of the plan's states, if one costs less than ``bound``; and whether
     the layers were built in full."""
-    succ = indexed_applicable(task)  # no tree to compile for a few thousand states
     keep = [~d for d in task.del_mask]
     add, cost = task.add_mask, task.cost
     s = task.init

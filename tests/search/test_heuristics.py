@@ -190,12 +190,14 @@ def test_compiled_relaxed_step_equals_scanning():
         task = random_task(seed, n_facts=9, n_ops=25)
         rt = RelaxedTask(task)
         compiled = relaxed_step_function(task, rt, compile_after=1)
+        indexed = relaxed_step_function(task, rt, compile_after=1 << 30)  # never compiles
         for s in range(1 << 9):
             expected = 0
             for o in range(len(task.operators)):
                 if (s & task.pre_mask[o]) == task.pre_mask[o]:
                     expected |= task.add_mask[o]
             assert compiled(s) == expected
+            assert indexed(s) == expected
 
 
 @pytest.mark.parametrize("seed", range(40))

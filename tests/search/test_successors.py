@@ -2,7 +2,9 @@ import random
 
 import pytest
 
-from ocplan.search.successors import MAX_DEPTH, NaiveSuccessors, SuccessorGenerator
+from ocplan.search.successors import (
+    MAX_DEPTH, NaiveSuccessors, SuccessorGenerator, indexed_applicable,
+)
 from ocplan.task.strips import GroundTask, Operator
 
 from search_randomtasks import big_random_task, random_task
@@ -71,3 +73,16 @@ def test_scans_first_then_switches_to_the_compiled_tree():
         assert sorted(gen(s)) == naive(s)
         assert gen.compiled == (i >= 4)
     assert gen.source is not None and SuccessorGenerator(task).compiled is False
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_operator_index_equals_the_scan(seed):
+    # What the generator answers with before it compiles its tree.
+    task = big_random_task(seed, n_facts=120, n_ops=600)
+    small = random_task(seed, n_facts=9, n_ops=25)
+    rng = random.Random(seed)
+    for t, states in ((task, [rng.getrandbits(120) | rng.getrandbits(120) for _ in range(200)]),
+                      (small, list(reachable_states(small)))):
+        indexed, naive = indexed_applicable(t), NaiveSuccessors(t)
+        for s in states:
+            assert indexed(s) == naive(s)

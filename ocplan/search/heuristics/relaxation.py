@@ -30,7 +30,8 @@ from ocplan.task.strips import GroundTask
 BUCKET_MAX_COST = 100
 BUCKET_LIMIT = 1024
 COUNT_BITS = 8  # preconditions per operator < 256 in the packed counters
-STEP_COMPILE_AFTER = 256  # relaxed-step calls answered by scanning before compiling
+STEP_COMPILE_AFTER = 2048  # relaxed-step calls answered by the index before compiling
+# (oc paper-16: the index costs 1.3x the tree per call, the tree 0.66 s to compile)
 
 
 class RelaxedTask:
@@ -493,22 +494,39 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
     def compiled():
         return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
 
-    # As the successor generator: scan until the tree pays for its compilation.
-    pairs = [(pm, am) for pm, am in zip(pre_mask, add_mask) if am]
+    # As the successor generator: answer from an operator index (each operator
+    # filed under its precondition needed by the fewest operators) until the
+    # tree pays for its compilation.
+    needed = [0] * task.n_facts
+    for pre in rt.pre:
+        for f in pre:
+            needed[f] += 1
+    filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
+    free = 0
+    for o, pre in enumerate(rt.pre):
+        if not add_mask[o]:
+            continue
+        if pre:
+            key = min(pre, key=lambda f: (needed[f], f))
+            filed[key].append((pre_mask[o], add_mask[o]))
+        else:
+            free |= add_mask[o]
     holder: list = [None]
     calls = [0]
 
-    def relaxed_adds(state, holder=holder, calls=calls, pairs=pairs, limit=compile_after):
+    def relaxed_adds(state, holder=holder, calls=calls, filed=filed, free=free,
+                     decode=rt.decode, limit=compile_after):
         tree = holder[0]
         if tree is not None:
             return tree(state)
         calls[0] += 1
         if calls[0] >= limit:
             holder[0] = compiled()
-        a = 0
-        for pm, am in pairs:
-            if (state & pm) == pm:
-                a |= am
+        a = free
+        for f in decode(state):
+            for pm, am in filed[f]:
+                if (state & pm) == pm:
+                    a |= am
         return a
 
     return relaxed_adds
