@@ -10,8 +10,9 @@ The result is never longer or costlier than the input and is always valid
 Then plan neighbourhood graph search (Nakhost and Müller, 2010): the states
 within ``depth`` steps of the plan's states form a graph, and the cheapest
 path from the initial state to a goal state in it replaces the plan when it is
-cheaper; depths 1, 2, ... while the graph stays under a node budget (counted
-in states, so the result never depends on the machine's speed).  This finds
+cheaper; depths 1, 2, ... while each depth improves the plan and the graph
+stays under a node budget (counted in states, so the result never depends on
+the machine's speed).  This finds
 what elimination cannot: a detour replaced by different steps (oc paper-16:
 32 -> 18 steps, hybrid paper-16: 30 -> 16).
 """
@@ -84,6 +85,8 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
                                                  best_cost)
         if path is not None and _plan_cost(task, path) < best_cost:
             best, best_cost = path, _plan_cost(task, path)
+        else:
+            break  # no gain at this depth: stop (keeps the default fast)
         if not complete:
             break  # the node budget cut this depth: deeper ones would be cut too
     return best

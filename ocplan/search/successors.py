@@ -35,7 +35,12 @@ def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
     is filed under its positive precondition needed by the fewest operators
     (as a rule a rarely true fact), and a state checks only the operators filed
     under its true facts.  Built in ~25 ms for 18k operators, ~0.1 ms per state
-    there (a full scan: ~2 ms; the compiled tree: ~0.8 s to build)."""
+    there (a full scan: ~2 ms; the compiled tree: ~0.8 s to build).  The
+    latest task's index is kept, so the search and the plan post-processing
+    build it once."""
+    ref, fn = _latest_index
+    if ref is not None and ref() is task:
+        return fn
     n = task.n_facts
     needed = [0] * n
     for op in task.operators:
@@ -62,7 +67,13 @@ def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
         r.sort()
         return r
 
+    import weakref
+
+    _latest_index[0], _latest_index[1] = weakref.ref(task), applicable
     return applicable
+
+
+_latest_index: list = [None, None]  # [weak reference to a task, its index function]
 
 
 class NaiveSuccessors:
