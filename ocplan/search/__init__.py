@@ -9,7 +9,9 @@ Searches: lazy_gbfs (default), gbfs, astar, wastar, bfs, ucs.
 Heuristics: blind, goalcount, hmax, hadd, hff, lmcut.
 Layout: successors.py (compiled decision tree), space.py (state registry, plans),
 astar.py, gbfs.py, lazy.py, bfs.py (searches), budget.py (limits, progress),
-heuristics/ (one module per family), registry.py (names, properties, solve_task).
+heuristics/ (one module per family), registry.py (names, properties, solve_task),
+postprocess.py (satisficing plans shortened: action elimination, then plan
+neighbourhood graph search; the api calls ``eliminate_actions``).
 """
 from ocplan.search.registry import HEURISTICS, SEARCHES, make_heuristic, solve_task
 from ocplan.search.result import Plan, PlanStep, SearchResult, SearchStats, Status

@@ -217,3 +217,19 @@ def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
             assert (s & task.pre_mask[o]) == task.pre_mask[o]
         if h == math.inf:
             assert not preferred
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_pending_list_layers_equal_the_compiled_steps(seed):
+    from ocplan.search.heuristics.relaxation import (
+        RelaxedTask, layer_builder, relaxed_layers_function,
+    )
+
+    task = random_task(seed, n_facts=9, n_ops=25)
+    rt = RelaxedTask(task)
+    pending = relaxed_layers_function(task, rt)
+    compiled = layer_builder(task, rt, switch_after=0)
+    gm = task.goal_mask
+    for s in range(1 << 9):
+        if (s & gm) != gm:
+            assert pending(s) == compiled(s)

@@ -532,6 +532,95 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
     return relaxed_adds
 
 
+def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
+    """``layers(state)``: the relaxed layers R0 = state, R1, ... up to the
+    first one holding the goal mask, or None when the goals are unreachable.
+
+    Without a tree: each operator is filed under its precondition needed by
+    the fewest operators; an operator joins a pending list when its filed
+    fact is reached and leaves it once it fires, so each layer checks only
+    operators not fired yet (oc paper-16: ~2x faster per layer than the
+    compiled relaxed step, which also costs 0.66 s to compile)."""
+    needed = [0] * task.n_facts
+    for pre in rt.pre:
+        for f in pre:
+            needed[f] += 1
+    filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
+    free = 0
+    for o, pre in enumerate(rt.pre):
+        am = task.add_mask[o]
+        if not am:
+            continue
+        if pre:
+            filed[min(pre, key=lambda f: (needed[f], f))].append((rt.pre_mask[o], am))
+        else:
+            free |= am
+
+    def layers(state, filed=filed, free=free, gm=task.goal_mask, decode=rt.decode):
+        out = [state]
+        r = state
+        fresh = state
+        pending: list[tuple[int, int]] = []
+        a = free
+        while True:
+            for f in decode(fresh):
+                pending += filed[f]
+            still = []
+            keep = still.append
+            for pair in pending:
+                pm = pair[0]
+                if (r & pm) == pm:
+                    a |= pair[1]
+                else:
+                    keep(pair)
+            pending = still
+            n = r | a
+            if n == r:
+                return None
+            out.append(n)
+            if (n & gm) == gm:
+                return out
+            fresh = n & ~r
+            r = n
+
+    return layers
+
+
+# States layered by the pending lists before the tree is compiled: the tree's
+# compilation grows with the operators (oc paper-16, 18k: 0.66 s, it pays off
+# after ~1500 states; hybrid, 4k: 0.15 s, after ~350).
+LAYERS_OPERATORS_PER_STATE = 12
+LAYERS_MIN_STATES = 200
+
+
+def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = None):
+    """``layers(state)`` as ``relaxed_layers_function`` for the first
+    ``switch_after`` states, then by the compiled relaxed step (faster per
+    state once its compilation has paid off; the same layers either way)."""
+    if switch_after is None:
+        switch_after = max(LAYERS_MIN_STATES, len(rt.costs) // LAYERS_OPERATORS_PER_STATE)
+    pending_lists = relaxed_layers_function(task, rt)
+    step = relaxed_step_function(task, rt, compile_after=1)  # compiled on first use
+    calls = [0]
+
+    def layers(state, pending_lists=pending_lists, step=step, calls=calls,
+               limit=switch_after, gm=task.goal_mask):
+        if calls[0] < limit:
+            calls[0] += 1
+            return pending_lists(state)
+        out = [state]
+        r = state
+        while (r & gm) != gm:
+            n = r | step(r)
+            if n == r:
+                return None
+            out.append(n)
+            r = n
+        return out
+
+    return layers
+
+
 def _hmax_mask_function(task: GroundTask, rt: RelaxedTask):
     """hmax for unit costs: the number of relaxed layers until the goals hold,
     each layer one call of the compiled relaxed step on bitmasks."""
@@ -633,22 +722,15 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     # Achievers with fewer preconditions first (a cheap stand-in for FF's difficulty).
     achievers = [tuple(sorted(x, key=lambda o: (rt.pre_count[o], o))) for x in add_of]
 
-    def hff_difficulty(state, step=relaxed_step_function(task, rt), gm=task.goal_mask,
+    def hff_difficulty(state, build=layer_builder(task, rt), gm=task.goal_mask,
                        achievers=achievers, pre_mask=rt.pre_mask, pre=rt.pre,
                        not_add=[~m for m in task.add_mask], INF=INF,
                        zero_levels=[0] * task.n_facts, decode=rt.decode):
         if (state & gm) == gm:
             return 0, [], []
-        layers = [state]
-        r = state
-        while True:
-            n = r | step(r)
-            if n == r:
-                return INF, [], []
-            layers.append(n)
-            r = n
-            if (r & gm) == gm:
-                break
+        layers = build(state)
+        if layers is None:
+            return INF, [], []
         top = len(layers) - 1
         new = [0] * (top + 1)
         subgoals = [0] * (top + 1)
