@@ -239,6 +239,15 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
             if line:
                 head.append(line)
 
+    # a proven-unsolvable claim next to a valid plan of another planner is a soundness bug
+    wrong = [(c, d, p) for c in configs for d, p in problems
+             if (by.get((c, d, p)) or {}).get("status") == "unsolvable"
+             and any(solved(by.get((c2, d, p))) and by[(c2, d, p)]["valid"] == "yes"
+                     for c2 in configs)]
+    if wrong:
+        head.append(f"(!) {len(wrong)} 'unsolvable' verdicts contradicted by a valid plan of "
+                    "another configuration: " + ", ".join(f"{c} {d}/{p}" for c, d, p in wrong))
+
     md += ["", "## Headline figures", ""] + [f"- {h.strip()}" for h in head]
 
     # ---- weak spots of ocplan
