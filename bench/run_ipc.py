@@ -169,9 +169,11 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
 
     if "ocplan-default" in configs:
         s, n, v, bad = coverage("ocplan-default")
-        ok = s >= 95 and bad == 0 and v == s and n >= n_problems
+        ok = s >= 95 and bad == 0 and v == s
+        verdict = ("MET" if ok else "NOT MET") if n >= n_problems else \
+            f"partial run, {n} of {n_problems} problems"
         head.append(f"(a) ocplan default coverage: {s}/{n} solved, {v} valid, {bad} invalid "
-                    f"(target >= 95/98, every plan valid): {'MET' if ok else 'NOT MET'}")
+                    f"(target >= 95/98, every plan valid): {verdict}")
     if "ocplan-astar-lmcut" in configs:
         s, n, v, bad = coverage("ocplan-astar-lmcut")
         line = f"(b) A*+LM-cut coverage: ocplan {s}/{n} ({v} valid, {bad} invalid)"
