@@ -600,14 +600,17 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
     if switch_after is None:
         switch_after = max(LAYERS_MIN_STATES, len(rt.costs) // LAYERS_OPERATORS_PER_STATE)
     pending_lists = relaxed_layers_function(task, rt)
-    step = relaxed_step_function(task, rt, compile_after=1)  # compiled on first use
     calls = [0]
+    holder: list = [None]  # the relaxed step, built (and compiled) at the switch
 
-    def layers(state, pending_lists=pending_lists, step=step, calls=calls,
+    def layers(state, pending_lists=pending_lists, holder=holder, calls=calls,
                limit=switch_after, gm=task.goal_mask):
         if calls[0] < limit:
             calls[0] += 1
             return pending_lists(state)
+        step = holder[0]
+        if step is None:
+            step = holder[0] = relaxed_step_function(task, rt, compile_after=1)
         out = [state]
         r = state
         while (r & gm) != gm:
