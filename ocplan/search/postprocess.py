@@ -48,7 +48,7 @@ def _try_without(task: GroundTask, ops: list[int], skip: int) -> list[int] | Non
     return kept if task.is_goal(state) else None
 
 
-NEIGHBOURHOOD_NODES = 2000  # states per neighbourhood graph (oc paper-16 depth 2: ~1,450)
+NEIGHBOURHOOD_NODES = 1000  # states per neighbourhood graph (oc paper-16: 32 -> 18 steps at 1000 or 2000)
 MAX_DEPTH = 4
 
 
