@@ -135,8 +135,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     blind first where LM-cut is costly) unless ``search`` or ``heuristic`` say
     otherwise.  The status says ``SOLVED_OPTIMALLY`` only
     when the configuration proves optimality.  A satisficing plan is shortened
-    by greedy action elimination (``ocplan.search.postprocess``) unless
-    ``eliminate=False``.
+    (greedy action elimination, then a shortest path through the states near
+    the plan: ``ocplan.search.postprocess``) unless ``eliminate=False``.
     """
     t0 = time.perf_counter()
     dom, prob, domain_file, problem_file = load(domain, problem)

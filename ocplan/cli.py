@@ -168,7 +168,7 @@ def _write_plan_file(path: str, result, overwrite: bool) -> None:
               help="Validate the plan found (symbolically).")
 @click.option("--physics", is_flag=True, help="With --validate: also replay it in PyBullet.")
 @click.option("--raw-plan", is_flag=True,
-              help="Keep the plan as the search found it (no action elimination).")
+              help="Keep the plan as the search found it (no post-processing).")
 @click.option("--quiet", "-q", is_flag=True, help="No statistics on stderr.")
 def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memory_limit,
           plan_file, as_json, do_validate, physics, raw_plan, quiet):
@@ -229,7 +229,7 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
         if result.plan is not None:
             kind = "optimal" if result.optimal else "not proven optimal"
             raw = stats.get("plan_length_before_elimination")
-            shortened = f", {raw} before action elimination" if raw else ""
+            shortened = f", {raw} before post-processing" if raw else ""
             err(f"; plan: {len(result.plan)} steps, cost {result.cost} ({kind}{shortened})")
         else:
             err(f"; no plan: {_NO_PLAN[result.status.value]}")
