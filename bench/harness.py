@@ -122,6 +122,34 @@ def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
                     usage.ru_utime + usage.ru_stime)
 
 
+def timed(cmd: list[str], cwd: str | Path, timeout_s: float = 300
+          ) -> tuple[float, float, subprocess.CompletedProcess]:
+    """Run ``cmd`` (killed after ``timeout_s``): wall seconds, the child's user CPU
+    seconds and the process (returncode None and no output after a kill).  For
+    the small paper-16 scripts; ``run_measured`` is the benchmark's full runner."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc = subprocess.CompletedProcess(cmd, None, "", f"killed after {timeout_s} s")
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, after.ru_utime - before.ru_utime, proc
+
+
+def fast_downward_script() -> Path:
+    """fast-downward.py inside the installed up_fast_downward package."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("up_fast_downward")
+    if spec is None or not spec.submodule_search_locations:
+        sys.exit("up_fast_downward is not installed in this Python")
+    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
+
+
 # --------------------------------------------------------------------------- configurations
 
 @dataclass

@@ -7,14 +7,10 @@ shows what the wall time hides).  Medians over ``--runs`` runs; the ratio is
 ocplan's median wall time over Fast Downward's, measured in the same session.
 
     /work/venv/bin/python bench/optimal_paper16.py [--runs 3] [--heuristic blind]
-        [--ocplan cli|orbit] [--out bench/results/optimal_paper16.md]
+        [--out bench/results/optimal_paper16.md]
 
-``--ocplan cli`` (default) runs ``ocplan solve --optimal``; ``--ocplan orbit``
-runs this file's ``--solve`` worker, which does what ``--optimal`` does once
-api.solve is wired to ``ocplan.search.symmetry.symmetric_instantiate`` and
-``ocplan.search.orbit.solve_optimal`` (load, unit costs, symmetric
-instantiation, then LM-cut or, where LM-cut is costly as on paper-16, blind
-orbit A*), for measuring before that wiring lands.
+It runs ``ocplan solve --optimal`` (symmetric instantiation, then orbit A*
+with LM-cut, or blind first where LM-cut is costly, as on paper-16).
 """
 from __future__ import annotations
 
@@ -22,44 +18,17 @@ import argparse
 import json
 import os
 import re
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from harness import fast_downward_script, timed  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
-
-
-def fast_downward_script() -> Path:
-    """fast-downward.py inside the installed up_fast_downward package."""
-    import importlib.util
-
-    spec = importlib.util.find_spec("up_fast_downward")
-    if spec is None or not spec.submodule_search_locations:
-        sys.exit("up_fast_downward is not installed in this Python")
-    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
 PROBLEMS = ("domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl")
-
-
-TIMEOUT_S = 300
-
-
-def timed(cmd: list[str], cwd: str) -> tuple[float, float, subprocess.CompletedProcess]:
-    """Run ``cmd`` (killed after TIMEOUT_S); (wall seconds, the child's user CPU
-    seconds, the process; returncode None and empty output after a kill)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    try:
-        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        proc = subprocess.CompletedProcess(cmd, None, "", f"killed after {TIMEOUT_S} s")
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, after.ru_utime - before.ru_utime, proc
 
 
 def run_fast_downward(problem: str) -> dict:
@@ -75,15 +44,10 @@ def run_fast_downward(problem: str) -> dict:
             **({} if length else {"error": (proc.stderr or out)[-500:]})}
 
 
-def run_ocplan(problem: str, mode: str, heuristic: str | None) -> dict:
-    if mode == "cli":
-        cmd = [PYTHON, "-m", "ocplan", "solve", problem, "--optimal", "--json"]
-        if heuristic:
-            cmd += ["--heuristic", heuristic]
-    else:
-        cmd = [PYTHON, str(Path(__file__).resolve()), "--solve", problem]
-        if heuristic:
-            cmd += ["--heuristic", heuristic]
+def run_ocplan(problem: str, heuristic: str | None) -> dict:
+    cmd = [PYTHON, "-m", "ocplan", "solve", problem, "--optimal", "--json"]
+    if heuristic:
+        cmd += ["--heuristic", heuristic]
     wall, user, proc = timed(cmd, str(ROOT))
     try:
         data = json.loads(proc.stdout)
@@ -97,31 +61,6 @@ def run_ocplan(problem: str, mode: str, heuristic: str | None) -> dict:
             "config": data.get("config"), "symmetry_group": stats.get("symmetry_group")}
 
 
-def solve_worker(problem: str, heuristic: str | None) -> None:
-    """What ``ocplan solve --optimal`` does with symmetry wired in; prints JSON."""
-    from ocplan import api
-    from ocplan.search import solve_task
-    from ocplan.search.orbit import solve_optimal
-    from ocplan.search.symmetry import symmetric_instantiate
-
-    t0 = time.perf_counter()
-    dom, prob, _, _ = api.load(None, problem)
-    task = symmetric_instantiate(api._unit_costs_without_metric(dom, prob), prob)
-    t1 = time.perf_counter()
-    if heuristic:
-        result = solve_task(task, search="astar", heuristic=heuristic)
-    else:
-        result = solve_optimal(task)
-    t2 = time.perf_counter()
-    stats = {"instantiate_s": round(t1 - t0, 3), "search_s": round(t2 - t1, 3),
-             "expanded": result.stats.expanded, "generated": result.stats.generated,
-             **result.stats.extra}
-    print(json.dumps({"status": result.status.value, "optimal": result.status.value ==
-                      "solved-optimally",
-                      "plan": None if result.plan is None else [str(s) for s in result.plan],
-                      "config": result.config, "statistics": stats}))
-
-
 def median(rows: list[dict], key: str):
     values = [r[key] for r in rows if r.get(key) is not None]
     return statistics.median(values) if values else None
@@ -131,22 +70,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--heuristic", default=None, help="heuristic for ocplan (default: its own)")
-    ap.add_argument("--ocplan", choices=("cli", "orbit"), default="cli")
     ap.add_argument("--out", default=None, help="also write the Markdown table here")
-    ap.add_argument("--solve", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    if args.solve:
-        solve_worker(args.solve, args.heuristic)
-        return
     lines = [f"# ocplan --optimal vs Fast Downward astar(blind()), medians of {args.runs} runs",
-             "", f"load average at start: {os.getloadavg()[0]:.2f}; ocplan runner: {args.ocplan}",
+             "", f"load average at start: {os.getloadavg()[0]:.2f}",
              "", "| problem | planner | wall s | user s | expanded | plan | optimal |",
              "|---|---|---|---|---|---|---|"]
     ratios = []
     for problem in PROBLEMS:
         ours, fd = [], []
         for _ in range(args.runs):  # interleaved, so both see the same machine load
-            ours.append(run_ocplan(problem, args.ocplan, args.heuristic))
+            ours.append(run_ocplan(problem, args.heuristic))
             fd.append(run_fast_downward(problem))
         for name, rows in (("ocplan", ours), ("fast-downward", fd)):
             last = rows[-1]

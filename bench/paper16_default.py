@@ -14,43 +14,21 @@ so both see the same load; the table holds medians and their ratios.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import re
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from harness import fast_downward_script, timed  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
 PROBLEMS = ("domains/oc/paper-16.pddl", "domains/hybrid/paper-16.pddl")
 FD_ARGS = ["--evaluator", "h=ff()", "--search", "lazy_greedy([h],preferred=[h])"]
-TIMEOUT_S = 300
-
-
-def fast_downward_script() -> Path:
-    spec = importlib.util.find_spec("up_fast_downward")
-    if spec is None or not spec.submodule_search_locations:
-        sys.exit("up_fast_downward is not installed in this Python")
-    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
-
-
-def timed(cmd: list[str], cwd: str) -> tuple[float, float, subprocess.CompletedProcess]:
-    """(wall s, the child's user CPU s, the process); killed after TIMEOUT_S."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    try:
-        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        proc = subprocess.CompletedProcess(cmd, None, "", f"killed after {TIMEOUT_S} s")
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, after.ru_utime - before.ru_utime, proc
 
 
 def run_fast_downward(problem: str) -> dict:
