@@ -101,6 +101,9 @@ def scene_from_json(data: Any, source: str = "<scene>") -> Scene:
         shape = o.get("shape", "box")
         if shape not in SHAPES:
             raise InputError(f"object {name!r}: unknown shape {shape!r} (expected one of {', '.join(SHAPES)})", source=source)
+        quaternion = _vector(source, name, "quaternion", o["quaternion"], 4)
+        if sum(v * v for v in quaternion) < 1e-12:
+            raise InputError(f"object {name!r}: the quaternion is zero, not a rotation", source=source)
         size = _vector(source, name, "size", o["size"], 3)
         if min(size) <= 0:
             raise InputError(f"object {name!r}: sizes must be positive", source=source)
@@ -110,7 +113,7 @@ def scene_from_json(data: Any, source: str = "<scene>") -> Scene:
                 kind=str(o.get("kind", "block")),
                 shape=shape,
                 position=_vector(source, name, "position", o["position"], 3),
-                quaternion=_vector(source, name, "quaternion", o["quaternion"], 4),
+                quaternion=quaternion,
                 size=size,
                 static=bool(o.get("static", False)),
                 mass=float(o.get("mass", 0.1)),

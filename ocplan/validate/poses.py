@@ -167,16 +167,12 @@ def quaternion_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
 
 
 def matrix_from_quaternion(q) -> np.ndarray:
-    x, y, z, w = (float(v) for v in q)
-    n = x * x + y * y + z * z + w * w
-    if n < 1e-12:
+    """Rotation matrix of an (x, y, z, w) quaternion; a zero one is the user's error."""
+    from ocplan.grounding.features import quaternion_to_matrix
+
+    if sum(float(v) * float(v) for v in q) < 1e-12:
         raise InputError("zero quaternion")
-    s = 2.0 / n
-    return np.array([
-        [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-        [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-        [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
-    ])
+    return quaternion_to_matrix(q)
 
 
 def rotation_angle(R1: np.ndarray, R2: np.ndarray) -> float:
