@@ -24,7 +24,7 @@ from typing import Iterable, Mapping
 import click
 
 from ocplan.errors import InputError
-from ocplan.scene import Scene, SceneObject
+from ocplan.scene import FACE_NORMALS, OPPOSITE_FACE, Scene, SceneObject
 
 Vector = tuple[int, int, int]
 Rotation = tuple[Vector, Vector, Vector]  # rows of the world-from-object matrix
@@ -35,14 +35,9 @@ ENCODINGS = ("oc", "hybrid")
 ENCODING_CHOICES = ("oc", "hybrid", "both")
 ORIENTATION_SETS = ("observer", "all")
 
-# The object's own faces (the team convention, shared with the symbol grounding
-# and the physics replay): face name -> outward normal in the object's frame.
-FACES: dict[str, Vector] = {
-    "on": (0, 0, 1), "under": (0, 0, -1),
-    "right": (1, 0, 0), "left": (-1, 0, 0),
-    "back": (0, 1, 0), "front": (0, -1, 0),
-}
-OPPOSITE = {"on": "under", "under": "on", "right": "left", "left": "right", "back": "front", "front": "back"}
+# The object's own faces: face name -> outward normal in the object's frame.
+FACES: dict[str, Vector] = FACE_NORMALS
+OPPOSITE = OPPOSITE_FACE
 UP: Vector = (0, 0, 1)
 DOWN: Vector = (0, 0, -1)
 

@@ -28,6 +28,17 @@ from ocplan.files import read_text
 FORMAT = "ocplan-scene"
 SHAPES = ("box", "cylinder")
 
+# The object-centered face names (the team convention of domains/README.md,
+# shared by the generator, the symbol grounding and the physics replay): face
+# -> outward normal in the object's own frame.
+FACE_NORMALS: dict[str, tuple[int, int, int]] = {
+    "on": (0, 0, 1), "under": (0, 0, -1),
+    "right": (1, 0, 0), "left": (-1, 0, 0),
+    "back": (0, 1, 0), "front": (0, -1, 0),
+}
+OPPOSITE_FACE = {"on": "under", "under": "on", "right": "left", "left": "right",
+                 "back": "front", "front": "back"}
+
 
 @dataclass(frozen=True)
 class SceneObject:

@@ -9,17 +9,12 @@ The paper's ``on o1 o2`` (o2 is on o1) is ``(oc on o1 o2)``.  Pure Python: no nu
 """
 from __future__ import annotations
 
-FACES = ("on", "under", "left", "right", "front", "back")
-# face -> (axis index in the object's frame, sign)
-FACE_AXIS = {
-    "on": (2, 1),
-    "under": (2, -1),
-    "right": (0, 1),
-    "left": (0, -1),
-    "back": (1, 1),
-    "front": (1, -1),
-}
-OPPOSITE = {"on": "under", "under": "on", "left": "right", "right": "left", "front": "back", "back": "front"}
+from ocplan.scene import FACE_NORMALS, OPPOSITE_FACE
+
+FACES = ("on", "under", "left", "right", "front", "back")  # the order of outputs
+# face -> (axis index in the object's frame, sign), from the shared face normals
+FACE_AXIS = {face: next((i, v) for i, v in enumerate(n) if v) for face, n in FACE_NORMALS.items()}
+OPPOSITE = OPPOSITE_FACE
 AIR = "air"
 HAND = "hand"
 TABLE_PARTS = ("tablel", "tablem", "tabler")
