@@ -3,8 +3,4 @@
 A pure-Python PDDL toolkit with its own search engine, the paper's pick/place
 domains, plan validation (symbolic and PyBullet physics) and GMM symbol grounding.
 """
-import logging
-
 __version__ = "0.1.0"
-
-logging.getLogger(__name__).addHandler(logging.NullHandler())

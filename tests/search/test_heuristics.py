@@ -233,3 +233,24 @@ def test_pending_list_layers_equal_the_compiled_steps(seed):
     for s in range(1 << 9):
         if (s & gm) != gm:
             assert pending(s) == compiled(s)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypatch):
+    """The builder switches between pending lists and the compiled tree by
+    measured speed; whichever it picks, the layers are the pending lists' ones."""
+    from ocplan.search.heuristics import relaxation
+    from ocplan.search.heuristics.relaxation import (
+        RelaxedTask, layer_builder, relaxed_layers_function,
+    )
+
+    task = random_task(seed, n_facts=9, n_ops=25)
+    rt = RelaxedTask(task)
+    pending = relaxed_layers_function(task, rt)
+    gm = task.goal_mask
+    states = [s for s in range(1 << 9) if (s & gm) != gm]
+    for estimate in (0.0, 1e-3, 1.0):  # compile at once, after a while, never
+        monkeypatch.setattr(relaxation, "TREE_SECONDS_PER_OPERATOR", estimate)
+        timed = layer_builder(task, rt)
+        for s in states + states:
+            assert timed(s) == pending(s)

@@ -586,28 +586,31 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     return layers
 
 
-# States layered by the pending lists before the tree is compiled: the tree's
-# compilation grows with the operators (oc paper-16, 18k: 0.66 s, it pays off
-# after ~1500 states; hybrid, 4k: 0.15 s, after ~350).
-LAYERS_OPERATORS_PER_STATE = 12
-LAYERS_MIN_STATES = 200
+# The compiled tree costs about this much to build per operator (oc paper-16,
+# 18k operators: 0.4-0.66 s; satellite, 1.8k: 0.01 s).
+TREE_SECONDS_PER_OPERATOR = 25e-6
+CALIBRATION_STATES = 16  # states layered both ways before the tree is kept or dropped
 
 
 def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = None):
-    """``layers(state)`` as ``relaxed_layers_function`` for the first
-    ``switch_after`` states, then by the compiled relaxed step (faster per
-    state once its compilation has paid off; the same layers either way)."""
-    if switch_after is None:
-        switch_after = max(LAYERS_MIN_STATES, len(rt.costs) // LAYERS_OPERATORS_PER_STATE)
-    pending_lists = relaxed_layers_function(task, rt)
-    calls = [0]
-    holder: list = [None]  # the relaxed step, built (and compiled) at the switch
+    """``layers(state)``: the relaxed layers (as ``relaxed_layers_function``),
+    by whichever of the pending lists and the compiled relaxed step is faster
+    on this task (the same layers either way; only the speed differs).
 
-    def layers(state, pending_lists=pending_lists, holder=holder, calls=calls,
-               limit=switch_after, gm=task.goal_mask):
-        if calls[0] < limit:
-            calls[0] += 1
-            return pending_lists(state)
+    The pending lists need no set-up, the tree must be compiled first.  So:
+    pending lists until the time spent in them reaches the tree's estimated
+    compilation time (as in ski rental: at most twice the better choice's
+    cost), then the tree is compiled and timed against the pending lists on
+    the next ``CALIBRATION_STATES`` states; the faster one is kept.  The
+    tree is 1.5-15x faster per state on most tasks (satellite, miconic), the
+    pending lists 1.4x on some (logistics, grid).
+
+    ``switch_after=N`` (for tests): the tree from the N-th call on, no timing."""
+    pending_lists = relaxed_layers_function(task, rt)
+    gm = task.goal_mask
+    holder: list = [None]  # the compiled relaxed step, once built
+
+    def by_tree(state, holder=holder, gm=gm):
         step = holder[0]
         if step is None:
             step = holder[0] = relaxed_step_function(task, rt, compile_after=1)
@@ -619,6 +622,49 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
                 return None
             out.append(n)
             r = n
+        return out
+
+    if switch_after is not None:
+        calls = [0]
+
+        def counted(state, limit=switch_after, calls=calls):
+            if calls[0] < limit:
+                calls[0] += 1
+                return pending_lists(state)
+            return by_tree(state)
+
+        return counted
+
+    from time import perf_counter
+
+    # mode 0: pending lists, timed; 1: calibrating; 2: tree; 3: pending lists for good
+    mode = [0]
+    spent = [0.0, 0.0]  # seconds in the pending lists, in the tree (while calibrating)
+    compile_estimate = len(rt.costs) * TREE_SECONDS_PER_OPERATOR
+    calibrated = [0]
+
+    def layers(state, mode=mode, by_tree=by_tree, pending_lists=pending_lists):
+        m = mode[0]
+        if m == 2:
+            return by_tree(state)
+        if m == 3:
+            return pending_lists(state)
+        t0 = perf_counter()
+        out = pending_lists(state)
+        t1 = perf_counter()
+        if m == 0:
+            spent[0] += t1 - t0
+            if spent[0] >= compile_estimate:
+                by_tree(state)  # compiles
+                mode[0] = 1
+                spent[0] = 0.0
+            return out
+        by_tree(state)
+        spent[0] += t1 - t0
+        spent[1] += perf_counter() - t1
+        calibrated[0] += 1
+        if calibrated[0] >= CALIBRATION_STATES:
+            mode[0] = 2 if spent[1] < spent[0] else 3
         return out
 
     return layers
@@ -737,13 +783,13 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
         top = len(layers) - 1
         new = [0] * (top + 1)
         subgoals = [0] * (top + 1)
-        level = zero_levels[:]
         for k in range(1, top + 1):
             nk = layers[k] & ~layers[k - 1]
             new[k] = nk
             subgoals[k] = gm & nk
-            for f in decode(nk):
-                level[f] = k
+        # A precondition first reached at layer j is missing from layers 0..j-1,
+        # so difficulty = sum over the layers below of the missing preconditions.
+        missing = [~r for r in layers]
         plan: list[int] = []
         start = 0
         for k in range(top, 0, -1):
@@ -760,8 +806,8 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
                     pm = pre_mask[a]
                     if (below & pm) == pm:
                         d = 0
-                        for q in pre[a]:
-                            d += level[q]
+                        for j in range(k - 1):
+                            d += (pm & missing[j]).bit_count()
                         if d < best_d:
                             best_d, o = d, a
                             if not d:
