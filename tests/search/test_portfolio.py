@@ -1,0 +1,38 @@
+"""The default configuration: lazy GBFS + hFF, FF's relaxed plans, then hadd supporters."""
+from ocplan.search import Status
+from ocplan.search.portfolio import solve_default
+
+from search_reference import replay
+from search_toytasks import counter_task, detour_task, grid_task
+
+
+def test_easy_task_is_solved_in_the_ff_phase():
+    task = grid_task(5)
+    r = solve_default(task)
+    assert r.status is Status.SOLVED and replay(task, r.plan)
+    assert r.config["phase"] == "ff"
+    assert r.config["search"] == "lazy_gbfs" and r.config["heuristic"] == "hff"
+
+
+def test_second_phase_takes_over_when_the_first_stores_too_many_states():
+    task = counter_task(9)  # one plan, 511 steps: the search stores > 511 states
+    r = solve_default(task, ff_phase_states=100)
+    assert r.status is Status.SOLVED and replay(task, r.plan) and len(r.plan) == 511
+    assert r.config["phase"] == "hadd after ff"
+    # The statistics cover both phases.
+    assert r.stats.extra["ff_phase_expanded"] > 0
+    assert r.stats.expanded > r.stats.extra["ff_phase_expanded"]
+
+
+def test_action_costs_use_hadd_supporters_in_one_phase():
+    task = detour_task(unit=False)
+    r = solve_default(task)
+    assert r.status is Status.SOLVED and replay(task, r.plan)
+    assert r.config["phase"] == "hadd"
+
+
+def test_time_limit_covers_both_phases():
+    task = counter_task(16)  # 65535 steps: not solved in 0.3 s
+    r = solve_default(task, time_limit=0.3, ff_phase_states=50)
+    assert r.status is Status.TIMEOUT
+    assert r.stats.search_seconds < 2.0
