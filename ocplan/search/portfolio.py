@@ -26,7 +26,7 @@ from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
-FF_PHASE_STATES = 40_000
+FF_PHASE_STATES = 25_000  # about twice the most phase 1 needed on a solved IPC problem
 
 
 def solve_default(task: GroundTask, time_limit: float | None = None,
