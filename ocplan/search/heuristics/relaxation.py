@@ -586,9 +586,13 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     return layers
 
 
-# The compiled tree costs about this much to build per operator (oc paper-16,
-# 18k operators: 0.4-0.66 s; satellite, 1.8k: 0.01 s).
-TREE_SECONDS_PER_OPERATOR = 25e-6
+# The compiled tree costs 6-28 us per operator to build (oc paper-16, 18k
+# operators: 0.4-0.66 s; grid p02, 4k: 0.07 s; satellite p06, 1.8k: 0.01 s).
+TREE_SECONDS_PER_OPERATOR = 15e-6
+# The pending lists run until they have cost this many times the tree's
+# estimated compilation: the tree saves only part of their time per state, so
+# it pays off only if enough states follow.
+TREE_RENT_FACTOR = 2.0
 CALIBRATION_STATES = 16  # states layered both ways before the tree is kept or dropped
 
 
@@ -597,13 +601,13 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
     by whichever of the pending lists and the compiled relaxed step is faster
     on this task (the same layers either way; only the speed differs).
 
-    The pending lists need no set-up, the tree must be compiled first.  So:
-    pending lists until the time spent in them reaches the tree's estimated
-    compilation time (as in ski rental: at most twice the better choice's
-    cost), then the tree is compiled and timed against the pending lists on
-    the next ``CALIBRATION_STATES`` states; the faster one is kept.  The
-    tree is 1.5-15x faster per state on most tasks (satellite, miconic), the
-    pending lists 1.4x on some (logistics, grid).
+    The pending lists need no set-up, the tree must be compiled first.  So
+    (as in ski rental): pending lists until the time spent in them reaches
+    ``TREE_RENT_FACTOR`` times the tree's estimated compilation time, then the
+    tree is compiled and timed against the pending lists on the next
+    ``CALIBRATION_STATES`` states; the faster one is kept.  The tree is
+    1.5-15x faster per state on most tasks (satellite, miconic, oc paper-16),
+    the pending lists 1.4x on some (logistics, grid).
 
     ``switch_after=N`` (for tests): the tree from the N-th call on, no timing."""
     pending_lists = relaxed_layers_function(task, rt)
@@ -640,7 +644,7 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
     # mode 0: pending lists, timed; 1: calibrating; 2: tree; 3: pending lists for good
     mode = [0]
     spent = [0.0, 0.0]  # seconds in the pending lists, in the tree (while calibrating)
-    compile_estimate = len(rt.costs) * TREE_SECONDS_PER_OPERATOR
+    rent = len(rt.costs) * TREE_SECONDS_PER_OPERATOR * TREE_RENT_FACTOR
     calibrated = [0]
 
     def layers(state, mode=mode, by_tree=by_tree, pending_lists=pending_lists):
@@ -654,7 +658,7 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
         t1 = perf_counter()
         if m == 0:
             spent[0] += t1 - t0
-            if spent[0] >= compile_estimate:
+            if spent[0] >= rent:
                 by_tree(state)  # compiles
                 mode[0] = 1
                 spent[0] = 0.0
