@@ -76,12 +76,50 @@ class LMCutHeuristic(Heuristic):
     admissible = True
     consistent = False
 
-    def __init__(self, task: GroundTask) -> None:
+    def __init__(self, task: GroundTask, check_hmax: bool = False) -> None:
+        """``check_hmax`` (for tests) recomputes hmax from scratch after every
+        round and raises AssertionError if the incremental values differ."""
         super().__init__(task)
-        self.function = _lmcut_function(task)
+        self.function = _lmcut_function(task, check_hmax)
 
 
-def _lmcut_function(task: GroundTask):
+def hmax_from_scratch(pre, adds, cost, facts, n_all: int) -> list[float]:
+    """hmax by plain fixpoint iteration (slow; the reference for check_hmax)."""
+    dist = [INF] * n_all
+    for f in facts:
+        dist[f] = 0
+    changed = True
+    while changed:
+        changed = False
+        for o, p in enumerate(pre):
+            value = max([dist[q] for q in p]) + cost[o]
+            for a in adds[o]:
+                if value < dist[a]:
+                    dist[a] = value
+                    changed = True
+    return dist
+
+
+def cut_from_scratch(pre, adds, in_zone: list[bool], facts) -> list[int]:
+    """Step 3 by a plain forward exploration (the reference for check_hmax):
+    the sorted operators applicable outside the zone with an effect in it."""
+    reached = set(facts)
+    cut: set[int] = set()
+    changed = True
+    while changed:
+        changed = False
+        for o, p in enumerate(pre):
+            if o in cut or not all(q in reached for q in p):
+                continue
+            if any(in_zone[a] for a in adds[o]):
+                cut.add(o)
+            elif not reached.issuperset(adds[o]):
+                reached.update(adds[o])
+                changed = True
+    return sorted(cut)
+
+
+def _lmcut_function(task: GroundTask, check_hmax: bool = False):
     n = task.n_facts
     fact_i, fact_g = n, n + 1
     n_all = n + 2
@@ -116,7 +154,7 @@ def _lmcut_function(task: GroundTask):
               pre_of=tuple(tuple(x) for x in pre_of), add_of=tuple(tuple(x) for x in add_of),
               adds=tuple(adds), base_costs=costs, shift=shift, fmask=(1 << shift) - 1,
               heappush=heappush, heappop=heappop, bk=buckets, use_buckets=use_buckets,
-              pre=tuple(pre)):
+              pre=tuple(pre), check_hmax=check_hmax):
         facts = decode(state)
         facts.append(fact_i)  # the largest id: the list stays sorted
         cost = base_costs[:]
@@ -243,6 +281,10 @@ def _lmcut_function(task: GroundTask):
                     if not blocked[o] & PRE_MASK and pcf[o] >= 0:
                         blocked[o] = 1  # once
                         cut.append(o)
+            if check_hmax:
+                in_zone = [x == 1 for x in status]
+                assert sorted(cut) == cut_from_scratch(pre, adds, in_zone, facts), \
+                    "delete-and-rederive cut differs from a fresh exploration"
             # 4. The cut's cost; the zero-cost goal operator never is in a cut
             # (its choice is in the zone), so m > 0 and every round makes at
             # least one more operator free: at most n_ops rounds.
@@ -252,9 +294,14 @@ def _lmcut_function(task: GroundTask):
             # only drop, starting at the cut's effects; an operator is
             # re-examined when its precondition choice drops.
             queue = []
+            # The new values of the cut's operators are taken before any
+            # fact drops: one cut operator's effect can be another's choice,
+            # and the choice is the maximum only until the queue re-examines it.
+            seeds = []
             for o in cut:
                 cost[o] -= m
-                oc = dist[pcf[o]] + cost[o]
+                seeds.append(dist[pcf[o]] + cost[o])
+            for o, oc in zip(cut, seeds):
                 for a in adds[o]:
                     if oc < dist[a]:
                         dist[a] = oc
@@ -280,6 +327,11 @@ def _lmcut_function(task: GroundTask):
                         if oc < dist[a]:
                             dist[a] = oc
                             heappush(queue, (oc << shift) | a)
+            if check_hmax:
+                exact = hmax_from_scratch(pre, adds, cost, facts, len(dist))
+                assert dist == exact, "incremental hmax differs from a fresh computation"
+                assert all(dist[pcf[o]] == max([dist[q] for q in pre[o]])
+                           for o in range(len(pre)) if pcf[o] >= 0), "a choice is not a maximum"
         return h
 
     return lmcut
