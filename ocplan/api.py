@@ -7,9 +7,7 @@ wired together.  The CLI and the tests go through these functions.
 """
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -29,17 +27,34 @@ OPTIMAL_SEARCH = "astar"
 PathLike = str | Path
 
 
-@dataclass
 class SolveResult:
-    """What ``solve`` returns.  ``bool(result)`` is True when a plan was found."""
+    """What ``solve`` returns.  ``bool(result)`` is True when a plan was found.
+    (A plain class: a dataclass costs start-up time.)"""
 
-    status: Status
-    plan: Plan | None
-    domain_file: str | None
-    problem_file: str | None
-    config: dict[str, Any]
-    statistics: dict[str, Any] = field(default_factory=dict)
-    unit_cost: bool = True
+    _FIELDS = ("status", "plan", "domain_file", "problem_file", "config", "statistics",
+               "unit_cost")
+
+    def __init__(self, status: Status, plan: Plan | None, domain_file: str | None,
+                 problem_file: str | None, config: dict[str, Any],
+                 statistics: dict[str, Any] | None = None, unit_cost: bool = True) -> None:
+        self.status = status
+        self.plan = plan
+        self.domain_file = domain_file
+        self.problem_file = problem_file
+        self.config = config
+        self.statistics = {} if statistics is None else statistics
+        self.unit_cost = unit_cost
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return all(getattr(self, f) == getattr(other, f) for f in self._FIELDS)
+        return NotImplemented
+
+    __hash__ = None  # mutable
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self._FIELDS)
+        return f"SolveResult({parts})"
 
     def __bool__(self) -> bool:
         return self.plan is not None
@@ -105,9 +120,8 @@ def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
 def _unit_costs_without_metric(domain: ast.Domain, problem: ast.Problem) -> ast.Domain:
     """As in Fast Downward, action costs count only under (:metric minimize (total-cost))."""
     if domain.uses_costs and problem.metric is None:
-        return dataclasses.replace(
-            domain, schemas=tuple(dataclasses.replace(s, cost=1) for s in domain.schemas),
-            uses_costs=False)
+        return domain.replace(schemas=tuple(s.replace(cost=1) for s in domain.schemas),
+                              uses_costs=False)
     return domain
 
 

@@ -3,13 +3,11 @@ prints ``str(error)`` (one line, ``FILE:LINE:COL: error: ...`` where a position 
 known) and exits with ``error.exit_code``.  Anything else escaping is a bug."""
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from ocplan import exitcodes
+from ocplan.records import Record
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
+class Span(Record):
     """A position in a source file (1-based line and column)."""
 
     source: str

@@ -1,6 +1,7 @@
 """Immutable PDDL syntax tree.
 
-Every node is a frozen dataclass; collections are tuples (source order kept, so
+Every node is an immutable record (``ocplan.records``, declared like a frozen
+dataclass but cheaper to import); collections are tuples (source order kept, so
 everything derived from the tree is deterministic).  Names are lower-case.  A
 node's ``span`` (where it was written) is ignored by ``==`` and ``hash``, so a
 tree parsed from a file equals the same tree built in code or re-parsed after
@@ -8,16 +9,15 @@ tree parsed from a file equals the same tree built in code or re-parsed after
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Union
 
 from ocplan.errors import Span
+from ocplan.records import Record, field
 
 _SPAN = field(default=None, compare=False, repr=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Variable:
+class Variable(Record):
     """A schema parameter, stored without its leading ``?``."""
 
     name: str
@@ -27,8 +27,7 @@ class Variable:
         return "?" + self.name
 
 
-@dataclass(frozen=True, slots=True)
-class Constant:
+class Constant(Record):
     """An object or domain constant used as a term."""
 
     name: str
@@ -41,8 +40,7 @@ class Constant:
 Term = Union[Variable, Constant]
 
 
-@dataclass(frozen=True, slots=True)
-class Atom:
+class Atom(Record):
     """``(predicate term ...)``; equality is the predicate ``=``."""
 
     predicate: str
@@ -53,8 +51,7 @@ class Atom:
         return "(" + " ".join([self.predicate, *map(str, self.args)]) + ")"
 
 
-@dataclass(frozen=True, slots=True)
-class Not:
+class Not(Record):
     atom: Atom
     span: Span | None = _SPAN
 
@@ -62,8 +59,7 @@ class Not:
         return f"(not {self.atom})"
 
 
-@dataclass(frozen=True, slots=True)
-class And:
+class And(Record):
     parts: tuple["Condition", ...] = ()
     span: Span | None = _SPAN
 
@@ -85,8 +81,7 @@ def literals(condition: Condition) -> tuple[Literal, ...]:
     return (condition,)
 
 
-@dataclass(frozen=True, slots=True)
-class Parameter:
+class Parameter(Record):
     """A typed name: a schema parameter, a predicate argument, an object or a
     constant.  ``types`` has one entry, or several for ``(either t1 t2)``."""
 
@@ -95,22 +90,19 @@ class Parameter:
     span: Span | None = _SPAN
 
 
-@dataclass(frozen=True, slots=True)
-class TypeDef:
+class TypeDef(Record):
     name: str
     parent: str = "object"
     span: Span | None = _SPAN
 
 
-@dataclass(frozen=True, slots=True)
-class PredicateDef:
+class PredicateDef(Record):
     name: str
     params: tuple[Parameter, ...] = ()
     span: Span | None = _SPAN
 
 
-@dataclass(frozen=True, slots=True)
-class Schema:
+class Schema(Record):
     """A lifted action.  ``add``/``delete`` are flat lists of atoms; ``cost`` is the
     constant of ``(increase (total-cost) N)``, 1 when the domain has no costs."""
 
@@ -123,8 +115,7 @@ class Schema:
     span: Span | None = _SPAN
 
 
-@dataclass(frozen=True, slots=True)
-class Domain:
+class Domain(Record):
     name: str
     requirements: tuple[str, ...] = ()
     types: tuple[TypeDef, ...] = ()
@@ -166,8 +157,7 @@ class Domain:
         return out
 
 
-@dataclass(frozen=True, slots=True)
-class Problem:
+class Problem(Record):
     name: str
     domain: str
     objects: tuple[Parameter, ...] = ()

@@ -23,24 +23,25 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from ocplan.errors import InputError, PlanFormatError, Span
 from ocplan.files import read_text
+from ocplan.records import Record
 
 HEADER_DOMAIN = "domain"
 HEADER_PROBLEM = "problem"
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
-_NUMBER = re.compile(r"[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")
-_HEADER = re.compile(r"^\s*(domain|problem)\s*[:=]\s*(\S.*?)\s*$", re.IGNORECASE)
-_COST = re.compile(r"^\s*cost\s*=\s*([0-9]+(?:\.[0-9]+)?)", re.IGNORECASE)
+# Patterns compiled when a plan is read (``re`` caches them), not at import:
+# ``ocplan solve`` imports this module only to write a plan.
+_NAME = r"[A-Za-z_][A-Za-z0-9_\-]*"
+_NUMBER = r"[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?"
+_HEADER = r"^\s*(domain|problem)\s*[:=]\s*(\S.*?)\s*$"   # re.IGNORECASE
+_COST = r"^\s*cost\s*=\s*([0-9]+(?:\.[0-9]+)?)"          # re.IGNORECASE
 
 
-@dataclass(frozen=True, slots=True)
-class PlanEntry:
+class PlanEntry(Record):
     """One step of a plan as read from a file."""
 
     action: str
@@ -53,8 +54,7 @@ class PlanEntry:
         return "(" + " ".join((self.action, *self.args)) + ")"
 
 
-@dataclass(frozen=True, slots=True)
-class PlanFile:
+class PlanFile(Record):
     """A parsed plan file: its steps and what its comments say."""
 
     steps: tuple[PlanEntry, ...]
@@ -79,6 +79,7 @@ def _tokens(text: str, source: str):
     comments: list[tuple[int, str]] = []
     toks: list[tuple[str, str, int, int]] = []
     depth = 0  # open parentheses, so a step may span lines
+    name_match, number_match = re.compile(_NAME).match, re.compile(_NUMBER).match
     for lineno, raw in enumerate(text.splitlines(), start=1):
         code, sep, comment = raw.partition(";")
         if sep:
@@ -99,12 +100,12 @@ def _tokens(text: str, source: str):
                 toks.append((ch, ch, lineno, col))
                 i += 1
                 continue
-            m = _NAME.match(code, i)
+            m = name_match(code, i)
             if m:
                 toks.append(("name", m.group(0), lineno, col))
                 i = m.end()
                 continue
-            m = _NUMBER.match(code, i)
+            m = number_match(code, i)
             if m:
                 toks.append(("number", m.group(0), lineno, col))
                 i = m.end()
@@ -170,8 +171,10 @@ def parse_plan(text: str, source: str = "<plan>", base_dir: str | Path | None = 
 
     domain_file = problem_file = None
     cost = None
+    header_match = re.compile(_HEADER, re.IGNORECASE).match
+    cost_match = re.compile(_COST, re.IGNORECASE).match
     for lineno, comment in comments:
-        m = _HEADER.match(comment)
+        m = header_match(comment)
         if m:
             value = _resolve(m.group(2), base_dir)
             if m.group(1).lower() == HEADER_DOMAIN:
@@ -179,7 +182,7 @@ def parse_plan(text: str, source: str = "<plan>", base_dir: str | Path | None = 
             else:
                 problem_file = problem_file or value
             continue
-        m = _COST.match(comment)
+        m = cost_match(comment)
         if m and cost is None:
             cost = float(m.group(1))
     return PlanFile(tuple(steps), source, domain_file, problem_file, cost)

@@ -3,13 +3,11 @@ they were written.  Everything is lower-cased here, once (PDDL is case-insensiti
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from ocplan.errors import PDDLSyntaxError, Span
+from ocplan.records import Record
 
 
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(Record):
     text: str
     span: Span
 
@@ -17,8 +15,7 @@ class Token:
         return self.text
 
 
-@dataclass(frozen=True, slots=True)
-class SList:
+class SList(Record):
     items: tuple["SExpr", ...]
     span: Span       # position of the opening parenthesis
 

@@ -11,15 +11,11 @@ import time
 from typing import Any
 
 from ocplan.errors import InputError
-from ocplan.search.astar import astar_search
-from ocplan.search.bfs import breadth_first_search, uniform_cost_search, uniform_costs
 from ocplan.search.budget import Budget, ProgressCallback
-from ocplan.search.gbfs import greedy_best_first_search
 from ocplan.search.heuristics import (
     BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, Heuristic,
     HMaxHeuristic, LMCutHeuristic,
 )
-from ocplan.search.lazy import lazy_greedy_search
 from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
@@ -179,15 +175,22 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
 
 def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, weight: float,
          preferred: bool, successors: SuccessorGenerator) -> SearchResult:
+    # Each search module is imported when it runs, so start-up pays only for
+    # the one a solve uses.
     if (search == "astar" and weight == 1 and h is not None
             and getattr(task, "symmetry", None) is not None):
         # A task from ocplan.search.symmetry.symmetric_instantiate: one state per orbit.
         from ocplan.search.orbit import orbit_astar_search
 
         return orbit_astar_search(task, h, budget, successors)
-    if search == "bfs":
-        return breadth_first_search(task, budget, successors)
-    if search in ("astar", "wastar") and isinstance(h, BlindHeuristic):
+    if search in ("bfs", "ucs") or (search in ("astar", "wastar")
+                                    and isinstance(h, BlindHeuristic)):
+        from ocplan.search.bfs import breadth_first_search, uniform_cost_search, uniform_costs
+
+        if search == "bfs":
+            return breadth_first_search(task, budget, successors)
+        if search == "ucs":
+            return uniform_cost_search(task, budget, successors)
         # Blind A* orders by g (+ a constant off the goal): uniform-cost search
         # is the same order without a heuristic call per state, and with equal
         # positive costs breadth-first search is optimal too and needs no heap.
@@ -197,14 +200,17 @@ def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, wei
             result = uniform_cost_search(task, budget, successors)
         result.stats.extra["algorithm"] = "bfs" if uniform_costs(task) else "ucs"
         return result
-    if search == "ucs":
-        return uniform_cost_search(task, budget, successors)
     assert h is not None
     if search in ("astar", "wastar"):
+        from ocplan.search.astar import astar_search
+
         return astar_search(task, h, budget, weight, successors)
     if search == "gbfs":
+        from ocplan.search.gbfs import greedy_best_first_search
+
         return greedy_best_first_search(task, h, budget, preferred, successors=successors)
     if search == "lazy_gbfs":
+        from ocplan.search.lazy import lazy_greedy_search
+
         return lazy_greedy_search(task, h, budget, preferred, successors=successors)
     raise AssertionError(f"search {search!r} in the table but not dispatched")
-

@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
 from typing import Any
+
+from ocplan.records import Record
 
 
 class Status(enum.Enum):
@@ -15,8 +16,7 @@ class Status(enum.Enum):
     MEMOUT = "memout"
 
 
-@dataclass(frozen=True, slots=True)
-class PlanStep:
+class PlanStep(Record):
     action: str
     args: tuple[str, ...] = ()
 
@@ -24,8 +24,7 @@ class PlanStep:
         return "(" + " ".join((self.action, *self.args)) + ")"
 
 
-@dataclass(frozen=True, slots=True)
-class Plan:
+class Plan(Record):
     steps: tuple[PlanStep, ...]
     cost: int
 
@@ -36,22 +35,50 @@ class Plan:
         return iter(self.steps)
 
 
-@dataclass(slots=True)
-class SearchStats:
-    expanded: int = 0
-    generated: int = 0
-    evaluated: int = 0
-    reopened: int = 0
-    search_seconds: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
+class _Mutable:
+    """Base of the two mutable result classes: ``==`` and ``repr`` over
+    ``__slots__``, like a (non-frozen) dataclass.  Plain classes because a
+    dataclass costs start-up time."""
+
+    __slots__ = ()
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return all(getattr(self, f) == getattr(other, f) for f in self.__slots__)
+        return NotImplemented
+
+    __hash__ = None  # mutable
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self.__slots__)
+        return f"{self.__class__.__qualname__}({parts})"
 
 
-@dataclass(slots=True)
-class SearchResult:
-    status: Status
-    plan: Plan | None
-    stats: SearchStats
-    config: dict[str, Any] = field(default_factory=dict)
+class SearchStats(_Mutable):
+    """Counters of one search; ``extra`` holds search-specific figures."""
+
+    __slots__ = ("expanded", "generated", "evaluated", "reopened", "search_seconds", "extra")
+
+    def __init__(self, expanded: int = 0, generated: int = 0, evaluated: int = 0,
+                 reopened: int = 0, search_seconds: float = 0.0,
+                 extra: dict[str, Any] | None = None) -> None:
+        self.expanded = expanded
+        self.generated = generated
+        self.evaluated = evaluated
+        self.reopened = reopened
+        self.search_seconds = search_seconds
+        self.extra = {} if extra is None else extra
+
+
+class SearchResult(_Mutable):
+    __slots__ = ("status", "plan", "stats", "config")
+
+    def __init__(self, status: Status, plan: Plan | None, stats: SearchStats,
+                 config: dict[str, Any] | None = None) -> None:
+        self.status = status
+        self.plan = plan
+        self.stats = stats
+        self.config = {} if config is None else config
 
     def __bool__(self) -> bool:
         return self.plan is not None

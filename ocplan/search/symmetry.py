@@ -442,7 +442,7 @@ def close_problem(problem: Problem, symmetry: ObjectSymmetry) -> Problem:
         for a in problem.init:
             args = tuple(Constant(objs[perm[index[t.name]]]) for t in a.args)
             atoms.setdefault(Atom(a.predicate, args), None)
-    return replace(problem, init=tuple(atoms))
+    return problem.replace(init=tuple(atoms))
 
 
 def _generators(elements: tuple[ObjectPerm, ...]) -> list[tuple[int, int, int]]:
@@ -571,6 +571,6 @@ def instantiate_init(closed: GroundTask, problem: Problem) -> GroundTask:
         i = fact_id.get((a.predicate, *(t.name for t in a.args)))
         if i is not None:
             init |= 1 << i
-    task = replace(closed, init=init)
+    task = closed.replace(init=init)
     object.__setattr__(task, "stats", closed.stats)
     return task

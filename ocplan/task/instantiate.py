@@ -29,13 +29,12 @@ static facts compiled away:
 """
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import dataclass
 from typing import Iterable
 
 from ocplan.errors import PDDLSemanticError
 from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
+from ocplan.records import Record
 from ocplan.task.invariants import (initially_true, lifted_candidates, lifted_proof,
                                     mutex_filters, prune_mutex_operators)
 from ocplan.task.reachability import LiftedAction, explore
@@ -47,8 +46,7 @@ from ocplan.task.strips import GroundAtom, GroundTask, Operator
 FALSE_GOAL: GroundAtom = ("ocplan:false-goal",)
 
 
-@dataclass(frozen=True)
-class InstantiationStats:
+class InstantiationStats(Record):
     """Figures for ``ocplan solve`` statistics."""
 
     facts: int                 # facts in the task
@@ -110,7 +108,7 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         groups = [g for g in lifted_candidates(lifted) if initially_true(g, initial)]
         proven = [g for g in groups if lifted_proof(g, lifted)]
         if proven:
-            lifted = [dataclasses.replace(a, mutex=mutex_filters(proven, a)) for a in lifted]
+            lifted = [a.replace(mutex=mutex_filters(proven, a)) for a in lifted]
         groups = [g for g in groups if g not in proven]
     result = explore(lifted, init_atoms, static_preds, complete_preds)
     if groups:
@@ -119,13 +117,13 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         # often much finer, "type" for the proof: in an untyped domain it can
         # show that a location is never `air`.  A second, filtered join pays
         # off when that proves more.
-        observed = [dataclasses.replace(a, param_types=_observed_values(a, found))
+        observed = [a.replace(param_types=_observed_values(a, found))
                     for a, found in zip(lifted, result.actions)]
         more = [g for g in groups if lifted_proof(g, observed)]
         if more:
             proven += more
             groups = [g for g in groups if g not in more]
-            lifted = [dataclasses.replace(a, mutex=mutex_filters(proven, a)) for a in lifted]
+            lifted = [a.replace(mutex=mutex_filters(proven, a)) for a in lifted]
             result = explore(lifted, init_atoms, static_preds, complete_preds)
     static_init = {a for a in init_atoms if a[0] in static_preds}
 

@@ -34,9 +34,10 @@ syntax.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from operator import itemgetter
 from typing import Callable, Iterable
+
+from ocplan.records import Record
 
 # Step kinds.
 ENUM_ATOM = 0   # look candidates up in a predicate index
@@ -52,8 +53,7 @@ DIFFERENT = 4    # (not (= a b))
 NOT_MUTEX = 5    # two preconditions that an invariant forbids together (ocplan.task.invariants)
 
 
-@dataclass(frozen=True)
-class LiftedAction:
+class LiftedAction(Record):
     """A schema in the shape the join needs.  Terms are slot indices (see the
     module docstring); ``slot_values`` has the preset value of every slot
     (``None`` for parameters)."""
@@ -344,12 +344,24 @@ class _Planner:
         return None
 
 
-@dataclass
 class Reachability:
     """The fix point's result."""
 
-    atoms: set          # reached ground atoms (pred, arg, ...) of the non-static predicates
-    actions: list       # per lifted action: the set of reachable argument tuples
+    __slots__ = ("atoms", "actions")
+
+    def __init__(self, atoms: set, actions: list) -> None:
+        self.atoms = atoms        # reached ground atoms (pred, arg, ...) of the non-static predicates
+        self.actions = actions    # per lifted action: the set of reachable argument tuples
+
+    def __repr__(self) -> str:
+        return f"Reachability(atoms={self.atoms!r}, actions={self.actions!r})"
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return (self.atoms, self.actions) == (other.atoms, other.actions)
+        return NotImplemented
+
+    __hash__ = None  # mutable
 
 
 def explore(actions: list[LiftedAction], init: Iterable[tuple], static_preds: frozenset,

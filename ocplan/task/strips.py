@@ -6,7 +6,9 @@ tuples of fact ids are kept for heuristics, which walk facts one by one.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from typing import Any
+
+from ocplan.records import FrozenError, Record
 
 GroundAtom = tuple[str, ...]  # ("on", "a", "b"): predicate first, then objects
 State = int
@@ -30,8 +32,7 @@ def bits(state: int) -> list[int]:
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class Operator:
+class Operator(Record):
     """A ground action.  ``name``/``args`` are the lifted step it came from."""
 
     name: str
@@ -46,38 +47,83 @@ class Operator:
         return "(" + " ".join((self.name, *self.args)) + ")"
 
 
-@dataclass(frozen=True)
 class GroundTask:
-    """A STRIPS task with deterministic fact and operator ids."""
+    """A STRIPS task with deterministic fact and operator ids.
+
+    Immutable.  Written by hand rather than as a record: it derives the masks
+    the hot loop reads, and keeps a ``__dict__`` so that
+    ``ocplan.search.symmetry`` can attach its ``symmetry`` attributes.
+    ``==`` compares the fields up to ``name`` (not ``stats`` or the masks)."""
 
     facts: tuple[GroundAtom, ...]          # fact id = position
     operators: tuple[Operator, ...]        # operator id = position
     init: State
     goal: tuple[int, ...]                  # facts that must hold
-    goal_neg: tuple[int, ...] = ()         # facts that must not hold
-    unit_cost: bool = True                 # True when every cost is 1 (no :action-costs)
-    name: str = ""
+    goal_neg: tuple[int, ...]              # facts that must not hold
+    unit_cost: bool                        # True when every cost is 1 (no :action-costs)
+    name: str
     # Set by ocplan.task.instantiate: an InstantiationStats (counts and time).
-    stats: object = field(default=None, compare=False, repr=False)
+    stats: object
     # Derived once; the hot loop reads these lists.
-    pre_mask: list[int] = field(init=False, repr=False, compare=False)
-    neg_mask: list[int] = field(init=False, repr=False, compare=False)
-    add_mask: list[int] = field(init=False, repr=False, compare=False)
-    del_mask: list[int] = field(init=False, repr=False, compare=False)
-    cost: list[int] = field(init=False, repr=False, compare=False)
-    goal_mask: int = field(init=False, repr=False, compare=False)
-    goal_neg_mask: int = field(init=False, repr=False, compare=False)
+    pre_mask: list[int]
+    neg_mask: list[int]
+    add_mask: list[int]
+    del_mask: list[int]
+    cost: list[int]
+    goal_mask: int
+    goal_neg_mask: int
 
-    def __post_init__(self) -> None:
-        ops = self.operators
+    _FIELDS = ("facts", "operators", "init", "goal", "goal_neg", "unit_cost", "name", "stats")
+    _COMPARED = _FIELDS[:-1]
+
+    def __init__(self, facts: tuple[GroundAtom, ...], operators: tuple[Operator, ...],
+                 init: State, goal: tuple[int, ...], goal_neg: tuple[int, ...] = (),
+                 unit_cost: bool = True, name: str = "", stats: object = None) -> None:
         set_ = object.__setattr__
+        set_(self, "facts", facts)
+        set_(self, "operators", operators)
+        set_(self, "init", init)
+        set_(self, "goal", goal)
+        set_(self, "goal_neg", goal_neg)
+        set_(self, "unit_cost", unit_cost)
+        set_(self, "name", name)
+        set_(self, "stats", stats)
+        ops = operators
         set_(self, "pre_mask", [mask(o.pre) for o in ops])
         set_(self, "neg_mask", [mask(o.pre_neg) for o in ops])
         set_(self, "add_mask", [mask(o.add) for o in ops])
         set_(self, "del_mask", [mask(o.delete) for o in ops])
         set_(self, "cost", [o.cost for o in ops])
-        set_(self, "goal_mask", mask(self.goal))
-        set_(self, "goal_neg_mask", mask(self.goal_neg))
+        set_(self, "goal_mask", mask(goal))
+        set_(self, "goal_neg_mask", mask(goal_neg))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise FrozenError(f"cannot assign to field {name!r} of a GroundTask")
+
+    def __delattr__(self, name: str) -> None:
+        raise FrozenError(f"cannot delete field {name!r} of a GroundTask")
+
+    def _key(self) -> tuple:
+        return tuple(getattr(self, f) for f in self._COMPARED)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return self._key() == other._key()
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self._COMPARED)
+        return f"GroundTask({parts})"
+
+    def replace(self, **changes: Any) -> GroundTask:
+        """A new task with some fields changed (masks derived again); like
+        ``dataclasses.replace``, attributes outside the fields are not copied."""
+        for f in self._FIELDS:
+            changes.setdefault(f, getattr(self, f))
+        return GroundTask(**changes)
 
     @property
     def n_facts(self) -> int:

@@ -1,6 +1,5 @@
 """The PyBullet replay: the paper's plans are physically consistent, mutated plans
 and plans of weaker domains fail at the right step with the right check."""
-import dataclasses
 import json
 import time
 from pathlib import Path
@@ -44,7 +43,7 @@ def paper_steps(enc):
 def retext(step, i, value):
     args = list(step.args)
     args[i] = value
-    return dataclasses.replace(step, args=tuple(args), text="(" + " ".join([step.action, *args]) + ")")
+    return step.replace(args=tuple(args), text="(" + " ".join([step.action, *args]) + ")")
 
 
 def failed_checks(result, step):
@@ -319,7 +318,7 @@ def test_initial_state_with_a_block_in_the_hand(enc):
     steps = paper_steps(enc)
     after_1 = SymbolicValidator(dom, prob).states(steps)[1]
     init = tuple(Atom(a[0], tuple(Constant(x) for x in a[1:])) for a in sorted(after_1))
-    prob1 = dataclasses.replace(prob, init=init)
+    prob1 = prob.replace(init=init)
     r = validate_plan(dom, prob1, steps[1:], physics=True, domain_file=d)
     assert r.valid, r.text()
     assert r.physics.steps[0].kind == "place" and len(r.physics.steps) == 15

@@ -1,6 +1,5 @@
 """The symbolic validator: VAL semantics on the AST, first failing step at atom level."""
 import ast as pyast
-import dataclasses
 import time
 from pathlib import Path
 
@@ -66,7 +65,7 @@ def test_valid_plan_costs_summed(toy):
 
 def test_without_metric_the_value_is_the_length(toy):
     d, p = toy
-    r = validate_symbolic(d, dataclasses.replace(p, metric=None), parse_plan("(move t x y)\n(fly pl ap hub)").steps)
+    r = validate_symbolic(d, p.replace(metric=None), parse_plan("(move t x y)\n(fly pl ap hub)").steps)
     assert r.valid and r.cost == 2
 
 
@@ -175,7 +174,7 @@ def _timed(f):
 
 
 def _retext(step, args):
-    return dataclasses.replace(step, args=tuple(args), text="(" + " ".join([step.action, *args]) + ")")
+    return step.replace(args=tuple(args), text="(" + " ".join([step.action, *args]) + ")")
 
 
 def test_dropped_step(paper):
