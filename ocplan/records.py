@@ -27,7 +27,10 @@ hand-written template per number of fields (``_init_3(self, a0, a1, a2)`` sets
 three slots through the setters held in its closure).  A record class gets a
 copy of the template whose parameters are renamed to its field names
 (``CodeType.replace(co_varnames=...)``), with its defaults and its own slot
-setters, so construction is as fast as a hand-written ``__init__``.
+setters, so construction is as fast as a hand-written ``__init__``.  ``==``
+and ``hash`` are made the same way from templates reading placeholder
+attributes ``f0, f1, ...``, renamed to the compared fields
+(``CodeType.replace(co_names=...)``).
 """
 from __future__ import annotations
 
@@ -126,6 +129,87 @@ def _templates() -> tuple[FunctionType, ...]:
 _TEMPLATES = _templates()
 
 
+def _compare_templates() -> tuple[tuple[FunctionType, ...], tuple[FunctionType, ...]]:
+    # f0 ... f7 are placeholder attribute names; a record's copy renames
+    # them to its compared fields (CodeType.replace(co_names=...)).
+    def _eq_0(self, other):
+        if other.__class__ is self.__class__:
+            return True
+        return NotImplemented
+
+    def _eq_1(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0,) == (other.f0,)
+        return NotImplemented
+
+    def _eq_2(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1) == (other.f0, other.f1)
+        return NotImplemented
+
+    def _eq_3(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2) == (other.f0, other.f1, other.f2)
+        return NotImplemented
+
+    def _eq_4(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2, self.f3) == (other.f0, other.f1, other.f2, other.f3)
+        return NotImplemented
+
+    def _eq_5(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2, self.f3, self.f4) == (other.f0, other.f1, other.f2, other.f3, other.f4)
+        return NotImplemented
+
+    def _eq_6(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2, self.f3, self.f4, self.f5) == (other.f0, other.f1, other.f2, other.f3, other.f4, other.f5)
+        return NotImplemented
+
+    def _eq_7(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6) == (other.f0, other.f1, other.f2, other.f3, other.f4, other.f5, other.f6)
+        return NotImplemented
+
+    def _eq_8(self, other):
+        if other.__class__ is self.__class__:
+            return (self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6, self.f7) == (other.f0, other.f1, other.f2, other.f3, other.f4, other.f5, other.f6, other.f7)
+        return NotImplemented
+
+    def _hash_0(self):
+        return hash(())
+
+    def _hash_1(self):
+        return hash((self.f0,))
+
+    def _hash_2(self):
+        return hash((self.f0, self.f1))
+
+    def _hash_3(self):
+        return hash((self.f0, self.f1, self.f2))
+
+    def _hash_4(self):
+        return hash((self.f0, self.f1, self.f2, self.f3))
+
+    def _hash_5(self):
+        return hash((self.f0, self.f1, self.f2, self.f3, self.f4))
+
+    def _hash_6(self):
+        return hash((self.f0, self.f1, self.f2, self.f3, self.f4, self.f5))
+
+    def _hash_7(self):
+        return hash((self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6))
+
+    def _hash_8(self):
+        return hash((self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6, self.f7))
+
+    return ((_eq_0, _eq_1, _eq_2, _eq_3, _eq_4, _eq_5, _eq_6, _eq_7, _eq_8),
+            (_hash_0, _hash_1, _hash_2, _hash_3, _hash_4, _hash_5, _hash_6, _hash_7, _hash_8))
+
+
+_EQ_TEMPLATES, _HASH_TEMPLATES = _compare_templates()
+
 def _make_init(cls: type, names: tuple[str, ...], defaults: tuple) -> FunctionType:
     """``cls.__init__(self, <names>)``, the last ``len(defaults)`` optional."""
     setters = [getattr(cls, name).__set__ for name in names]
@@ -142,6 +226,25 @@ def _make_init(cls: type, names: tuple[str, ...], defaults: tuple) -> FunctionTy
     init.__qualname__ = f"{cls.__qualname__}.__init__"
     init.__module__ = cls.__module__
     return init
+
+
+def _make_compare(qualname: str, module: str, compared: tuple[str, ...]
+                  ) -> tuple[Any, Any] | None:
+    """``__eq__`` and ``__hash__`` over ``compared`` from the templates, or None
+    for more compared fields than they cover (the base class's then serve)."""
+    if len(compared) >= len(_EQ_TEMPLATES):
+        return None
+    placeholder = {f"f{i}": name for i, name in enumerate(compared)}
+    made = []
+    for method, template in (("__eq__", _EQ_TEMPLATES[len(compared)]),
+                             ("__hash__", _HASH_TEMPLATES[len(compared)])):
+        code = template.__code__
+        code = code.replace(co_names=tuple(placeholder.get(n, n) for n in code.co_names))
+        fn = FunctionType(code, template.__globals__, method)
+        fn.__qualname__ = f"{qualname}.{method}"
+        fn.__module__ = module
+        made.append(fn)
+    return made[0], made[1]
 
 
 def _generic_init(qualname: str, names: tuple[str, ...], defaults: tuple,
@@ -203,12 +306,18 @@ class _RecordMeta(type):
         ns["__match_args__"] = names
         ns["_fields"] = names
         ns["_shown"] = tuple(shown)
-        # attrgetter of one name gives the bare value: fine for == and hash.
+        # attrgetter of one name gives the bare value: fine for == and hash
+        # (used only by records with more compared fields than the templates).
         ns["_key"] = attrgetter(*compared) if compared else _no_key
         ns["_values"] = attrgetter(*names) if len(names) > 1 else (
             (lambda obj: (getattr(obj, names[0]),)) if names else _no_key)
+        if "__eq__" not in ns and "__hash__" not in ns:
+            compare = _make_compare(ns.get("__qualname__", name), ns.get("__module__", ""),
+                                    tuple(compared))
+            if compare is not None:
+                ns["__eq__"], ns["__hash__"] = compare
         cls = super().__new__(mcls, name, bases, ns, **kwargs)
-        if "__init__" not in ns:
+        if "__init__" not in ns:  # needs the class's slot descriptors
             cls.__init__ = _make_init(cls, names, tuple(defaults))
         return cls
 
@@ -223,6 +332,7 @@ class Record(metaclass=_RecordMeta):
     __slots__ = ()
     _fields: tuple[str, ...] = ()
 
+    # Records with up to 8 compared fields get faster copies of the templates.
     def __eq__(self, other: object) -> bool:
         if other.__class__ is self.__class__:
             return self._key(self) == self._key(other)

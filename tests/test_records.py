@@ -67,6 +67,9 @@ def test_many_fields_use_the_generic_init():
         Wide(*range(8), bogus=1)
     with pytest.raises(TypeError):
         Wide(*range(11))
+    # ten compared fields: == and hash of the base class
+    assert Wide(*range(10)) == Wide(*range(10)) and Wide(*range(10)) != Wide(*range(9), 0)
+    assert hash(Wide(*range(10))) == hash(Wide(*range(10)))
 
 
 def test_equality_and_hash_skip_uncompared_fields_and_need_the_same_class():
