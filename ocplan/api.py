@@ -144,7 +144,10 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     """Solve a planning problem.
 
     ``problem`` and ``domain`` are file paths or parsed ASTs; without ``domain``
-    the domain file is looked up as ``ocplan solve`` does.  ``optimal=True``
+    the domain file is looked up as ``ocplan solve`` does.  Without
+    ``search``, ``heuristic``, ``weight`` and ``optimal``, the default
+    configuration runs (``ocplan.search.portfolio``: lazy GBFS + hFF, FF's
+    relaxed plans, then hadd supporters if the first phase stalls).  ``optimal=True``
     picks an admissible configuration (A* with symmetry reduction; LM-cut, or
     blind first where LM-cut is costly) unless ``search`` or ``heuristic`` say
     otherwise.  The status says ``SOLVED_OPTIMALLY`` only
@@ -176,6 +179,11 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         result = solve_optimal(task, time_limit=remaining, memory_limit_mb=memory_limit_mb,
                                progress=progress)
         search, heuristic = "astar", result.config.get("heuristic", "lmcut")
+    elif not optimal and search is None and heuristic is None and weight is None:
+        from ocplan.search.portfolio import solve_default
+
+        result = solve_default(task, time_limit=remaining, memory_limit_mb=memory_limit_mb,
+                               progress=progress)
     else:
         # A heuristic left open is the search's own default (hff, or lmcut for astar).
         search = search or (OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH)

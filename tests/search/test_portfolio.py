@@ -36,3 +36,17 @@ def test_time_limit_covers_both_phases():
     r = solve_default(task, time_limit=0.3, ff_phase_states=50)
     assert r.status is Status.TIMEOUT
     assert r.stats.search_seconds < 2.0
+
+
+def test_api_default_is_the_portfolio_and_explicit_options_are_one_search(tmp_path):
+    from ocplan import api
+
+    ipc_free = "(define (domain d) (:requirements :strips) (:predicates (p) (q))" \
+               " (:action a :parameters () :precondition (p) :effect (q)))"
+    (tmp_path / "domain.pddl").write_text(ipc_free)
+    (tmp_path / "p.pddl").write_text("(define (problem x) (:domain d) (:init (p)) (:goal (q)))")
+    default = api.solve(tmp_path / "p.pddl")
+    assert default.config["phase"] == "ff" and default.config["search"] == "lazy_gbfs"
+    explicit = api.solve(tmp_path / "p.pddl", search="lazy_gbfs", heuristic="hff")
+    assert "phase" not in explicit.config
+    assert [str(s) for s in default.plan] == [str(s) for s in explicit.plan] == ["(a)"]
