@@ -135,12 +135,15 @@ def test_visit_all_gets_one_landmark_per_cell(width, start):
 
 def test_relaxed_operators_drop_and_merge_exactly():
     task = GroundTask(
-        facts=(("p",), ("q",), ("r",)),
-        operators=(op("a", pre=(0,), add=(1,), cost=3), op("b", pre=(0,), add=(1,), delete=(0,), cost=2),
-                   op("noop", pre=(0,), add=(0,), delete=(2,)), op("c", pre=(1,), add=(1, 2))),
-        init=0b001, goal=(2,), unit_cost=False)
+        facts=(("p",), ("q",), ("r",), ("s",)),
+        operators=(op("a", pre=(0,), add=(1,), cost=3),
+                   op("b", pre=(0,), add=(1,), delete=(0,), cost=2),
+                   op("noop", pre=(0,), add=(0,), delete=(2,)), op("c", pre=(1,), add=(1, 2)),
+                   op("d", pre=(2,), add=(3,))),
+        init=0b0001, goal=(2,), unit_cost=False)
     pre, adds, costs = relaxed_operators(task)
     # a and b are the same relaxed operator (cost 2 kept); noop adds nothing
-    # new; c's add of its own precondition is dropped.
+    # new; c's add of its own precondition is dropped; d only reaches s,
+    # which no goal needs.
     assert list(zip(pre, adds, costs)) == [((0,), (1,), 2), ((1,), (2,), 1)]
     assert LMCutHeuristic(task)(task.init) == 3 == optimal_cost(task)

@@ -36,9 +36,13 @@ through cut operators): choosing an already-cut fact drags the zone deeper and
 merges several landmarks into one (visitall p03: 16 -> 24 = h*).
 
 Static simplification, exact for LM-cut: add effects that are also
-preconditions are dropped, operators left without effects are dropped, and
+preconditions are dropped, operators left without effects are dropped,
 relaxed-identical operators (same preconditions and effects) are merged,
-keeping the cheapest (both would always be in the same cuts).
+keeping the cheapest (both would always be in the same cuts), and operators
+irrelevant to the goal (not achieving a goal or a precondition of a relevant
+operator) are dropped: the goal zone, the cut and the hmax values of relevant
+facts never involve them (rovers p03: 144 -> 76 operators, satellite p05
+1473 -> 1135).
 """
 from __future__ import annotations
 
@@ -57,7 +61,7 @@ PRE_MASK = ZONE_BLOCK - 1
 def relaxed_operators(task: GroundTask) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]],
                                                  list[int]]:
     """Preconditions, add effects and costs of the delete relaxation after the
-    exact simplifications above (no artificial facts yet)."""
+    exact simplifications above (no artificial facts yet), in a fixed order."""
     best: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
     for op in task.operators:
         pre = tuple(sorted(set(op.pre)))
@@ -67,7 +71,24 @@ def relaxed_operators(task: GroundTask) -> tuple[list[tuple[int, ...]], list[tup
         key = (pre, adds)
         if key not in best or op.cost < best[key]:
             best[key] = op.cost
-    keys = sorted(best)  # deterministic order
+    # Only operators that can matter for the goal: backwards from the goals
+    # through achievers and their preconditions.
+    achievers: dict[int, list[tuple[tuple[int, ...], tuple[int, ...]]]] = {}
+    for key in best:
+        for a in key[1]:
+            achievers.setdefault(a, []).append(key)
+    relevant_facts = set(task.goal)
+    relevant: set[tuple[tuple[int, ...], tuple[int, ...]]] = set()
+    stack = list(relevant_facts)
+    while stack:
+        for key in achievers.get(stack.pop(), ()):
+            if key not in relevant:
+                relevant.add(key)
+                for q in key[0]:
+                    if q not in relevant_facts:
+                        relevant_facts.add(q)
+                        stack.append(q)
+    keys = sorted(relevant)  # deterministic order
     return [k[0] for k in keys], [k[1] for k in keys], [best[k] for k in keys]
 
 
