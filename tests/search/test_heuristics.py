@@ -250,7 +250,7 @@ def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypat
     gm = task.goal_mask
     states = [s for s in range(1 << 9) if (s & gm) != gm]
     for estimate in (0.0, 1e-3, 1.0):  # compile at once, after a while, never
-        monkeypatch.setattr(relaxation, "TREE_SECONDS_PER_OPERATOR", estimate)
+        monkeypatch.setattr(relaxation, "TREE_SECONDS_PER_LITERAL", estimate)
         timed = layer_builder(task, rt)
         for s in states + states:
             assert timed(s) == pending(s)

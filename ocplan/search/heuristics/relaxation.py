@@ -586,9 +586,10 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     return layers
 
 
-# The compiled tree costs 6-28 us per operator to build (oc paper-16, 18k
-# operators: 0.4-0.66 s; grid p02, 4k: 0.07 s; satellite p06, 1.8k: 0.01 s).
-TREE_SECONDS_PER_OPERATOR = 15e-6
+# The compiled tree costs 2-8 us per precondition literal to build (oc
+# paper-16, 102k literals: 0.4-0.8 s; grid p02, 12k: 0.08 s; satellite p06,
+# 2.6k: 0.008 s; miconic p04, 0.8k: 0.002 s); per operator it varies more.
+TREE_SECONDS_PER_LITERAL = 4e-6
 # The pending lists run until they have cost this many times the tree's
 # estimated compilation: the tree saves only part of their time per state, so
 # it pays off only if enough states follow.
@@ -644,7 +645,7 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
     # mode 0: pending lists, timed; 1: calibrating; 2: tree; 3: pending lists for good
     mode = [0]
     spent = [0.0, 0.0]  # seconds in the pending lists, in the tree (while calibrating)
-    rent = len(rt.costs) * TREE_SECONDS_PER_OPERATOR * TREE_RENT_FACTOR
+    rent = sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL * TREE_RENT_FACTOR
     calibrated = [0]
 
     def layers(state, mode=mode, by_tree=by_tree, pending_lists=pending_lists):
