@@ -26,8 +26,10 @@ Cost per state: the zone is small and deep, so step 3 does not explore the
 whole relaxed task again each round: the first hmax exploration records a
 derivation of every reachable fact (``sup``), and a round only revisits the
 facts whose derivation passes through the zone, re-deriving those that have
-another way (delete and re-derive; exact, 2-10x faster per call than a fresh
-forward exploration per round).  hmax is computed in full once per state (a
+another way (delete and re-derive; exact, and 1.4-9x faster per call than a
+fresh forward exploration per round: miconic p05 7.3 -> 0.8 ms, blocks p04
+0.9 -> 0.65 ms; no gain on grid, where most facts lie behind the zone).
+hmax is computed in full once per state (a
 bucket queue); after each cut it is updated incrementally from the cut's effects:
 values only drop, and an operator is re-examined only when its precondition
 choice drops.  Among preconditions of equal hmax, the re-examination picks the
