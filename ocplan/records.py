@@ -15,8 +15,9 @@ no generated source::
     a == Atom("on", ("a", "b"), span=s)  # True: span is not compared
     a.replace(predicate="clear")        # a new Atom, like dataclasses.replace
 
-* fields are the annotated names of the class body, in order; the instances
-  have ``__slots__`` and no ``__dict__``;
+* fields are the annotated names of the class body, in order (not ``_x`` nor
+  ``replace``); the instances have ``__slots__`` and no ``__dict__``; a record
+  class cannot extend another;
 * ``==`` and ``hash`` use the compared fields and need the same class; ``repr``
   shows the fields not marked ``repr=False``; assigning raises ``FrozenError``;
 * ``replace(**changes)`` copies with some fields changed; ``fields(obj)``
@@ -291,6 +292,8 @@ class _RecordMeta(type):
         compared: list[str] = []
         shown: list[str] = []
         for f in names:
+            if f.startswith("_") or f == "replace":  # would hide the machinery
+                raise TypeError(f"{name}: {f!r} cannot be a record field name")
             spec = ns.pop(f, _MISSING)
             if not isinstance(spec, _Field):
                 spec = _Field(spec, True, True)

@@ -134,6 +134,10 @@ def test_bad_declarations_are_refused():
         class Sub(Point):
             z: int = 0
 
+    with pytest.raises(TypeError, match="field name"):
+        class Clash(Record):
+            replace: int
+
 
 def test_parsed_tree_equals_the_tree_built_in_code():
     dom = parse_domain("(define (domain d) (:predicates (p ?x)) "
