@@ -254,3 +254,21 @@ def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypat
         timed = layer_builder(task, rt)
         for s in states + states:
             assert timed(s) == pending(s)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_ff_difficulty_grouped_and_flat_achiever_scans_choose_the_same(seed, monkeypatch):
+    """Achievers grouped by a key precondition are a speed-up only: every state
+    gets the same relaxed plan as with the plain scan in rank order."""
+    from ocplan.search.heuristics import relaxation
+
+    task = random_task(seed, n_facts=9, n_ops=40, neg=False)
+    gm = task.goal_mask
+    monkeypatch.setattr(relaxation, "GROUP_ACHIEVERS_OVER", 1 << 30)
+    flat = HFFHeuristic(task, "difficulty").plan_function
+    monkeypatch.setattr(relaxation, "GROUP_ACHIEVERS_OVER", 0)
+    monkeypatch.setattr(relaxation, "GROUP_SIZE_AT_LEAST", 1)
+    grouped = HFFHeuristic(task, "difficulty").plan_function
+    for s in range(1 << 9):
+        if (s & gm) != gm:
+            assert grouped(s) == flat(s)

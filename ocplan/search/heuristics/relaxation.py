@@ -758,28 +758,60 @@ def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
     return hff_masks
 
 
+# Achievers of a fact are grouped by a key precondition only when there are
+# more than this many (gripper, logistics: 2-3 per fact, where grouping costs
+# more than it skips; zenotravel 25, oc 290).
+GROUP_ACHIEVERS_OVER = 12
+GROUP_SIZE_AT_LEAST = 4  # ... and only when a group holds this many on average
+
+
 def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     """As ``_hff_mask_functions``, but each subgoal's achiever is FF's: among the
     achievers applicable in R(k-1), the one of least difficulty (the sum of its
-    preconditions' first layers).
+    preconditions' first layers); ties go to fewer preconditions, then to the
+    lower operator id.
 
-    hFF for unit costs on bitmasks, as in FF: relaxed layers R0 = s, R1, ...
-    until the goals hold, then the relaxed plan backwards, layer by layer: each
-    open subgoal first reached at layer k gets an achiever applicable in R(k-1),
-    whose preconditions become subgoals at their own first layers.
-    Returns ``state -> (h, plan, preferred)``; preferred = the plan's operators
-    chosen at layer 1 (their positive preconditions hold in the state)."""
-    add_of: list[list[int]] = [[] for _ in range(task.n_facts)]
-    for o, adds in enumerate(rt.adds):
-        for a in adds:
-            add_of[a].append(o)
-    # Achievers with fewer preconditions first (a cheap stand-in for FF's difficulty).
-    achievers = [tuple(sorted(x, key=lambda o: (rt.pre_count[o], o))) for x in add_of]
+    A fact with many achievers has them grouped by their precondition needed
+    by the fewest operators (as a rule one rarely reached): a group whose key
+    fact is not in R(k-1) is skipped with one test.  On the paper's oc domain
+    a fact has about 290 achievers in about 12 groups."""
+    n_ops = len(rt.costs)
+    needed = [0] * task.n_facts
+    for pre in rt.pre:
+        for f in pre:
+            needed[f] += 1
+    # rank[o]: o's position in (precondition count, id) order, the tie-break.
+    order = sorted(range(n_ops), key=lambda o: (rt.pre_count[o], o))
+    rank = [0] * n_ops
+    for i, o in enumerate(order):
+        rank[o] = i
+    achievers: list[list[int]] = [[] for _ in range(task.n_facts)]
+    for o in order:
+        for a in rt.adds[o]:
+            achievers[a].append(o)
+    # Per fact, either its achievers in rank order (``flat``), or, when it has
+    # many, groups (key mask, member ids, member precondition masks).
+    flat: list[tuple[int, ...] | None] = [None] * task.n_facts
+    groups: list[tuple] = [()] * task.n_facts
+    for fact, ops in enumerate(achievers):
+        if len(ops) <= GROUP_ACHIEVERS_OVER:
+            flat[fact] = tuple(ops)
+            continue
+        grouped: dict[int, list[int]] = {}
+        for o in ops:
+            pre = rt.pre[o]
+            key = 1 << min(pre, key=lambda f: (needed[f], f)) if pre else 0
+            grouped.setdefault(key, []).append(o)
+        if len(grouped) * GROUP_SIZE_AT_LEAST > len(ops):  # groups too small to pay
+            flat[fact] = tuple(ops)
+            continue
+        groups[fact] = tuple((key, tuple(ms), tuple(rt.pre_mask[o] for o in ms))
+                             for key, ms in grouped.items())
 
     def hff_difficulty(state, build=layer_builder(task, rt), gm=task.goal_mask,
-                       achievers=achievers, pre_mask=rt.pre_mask, pre=rt.pre,
-                       not_add=[~m for m in task.add_mask], INF=INF,
-                       zero_levels=[0] * task.n_facts, decode=rt.decode):
+                       flat=flat, groups=groups, rank=rank, n_ops=n_ops,
+                       pre_mask=rt.pre_mask, not_add=[~m for m in task.add_mask],
+                       INF=INF, zip=zip):
         if (state & gm) == gm:
             return 0, [], []
         layers = build(state)
@@ -805,18 +837,37 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
             below = layers[k - 1]
             pending = 0
             while goals:
-                # The lowest open subgoal; its first achiever applicable below.
-                best_d = 1 << 30
-                for a in achievers[(goals & -goals).bit_length() - 1]:
-                    pm = pre_mask[a]
-                    if (below & pm) == pm:
-                        d = 0
-                        for j in range(k - 1):
-                            d += (pm & missing[j]).bit_count()
-                        if d < best_d:
-                            best_d, o = d, a
-                            if not d:
-                                break
+                # The lowest open subgoal: its applicable achiever of least
+                # (difficulty, rank).
+                g = (goals & -goals).bit_length() - 1
+                ach = flat[g]
+                if ach is not None:  # in rank order: the first of least difficulty
+                    best_d = 1 << 30
+                    for a in ach:
+                        pm = pre_mask[a]
+                        if (below & pm) == pm:
+                            d = 0
+                            for j in range(k - 1):
+                                d += (pm & missing[j]).bit_count()
+                            if d < best_d:
+                                best_d, o = d, a
+                                if not d:
+                                    break
+                else:
+                    best = -1
+                    for key, members, masks in groups[g]:
+                        if (below & key) != key:
+                            continue
+                        for a, pm in zip(members, masks):
+                            if (below & pm) == pm:
+                                d = 0
+                                for j in range(k - 1):
+                                    d += (pm & missing[j]).bit_count()
+                                v = d * n_ops + rank[a]
+                                if best < 0 or v < best:
+                                    best, o = v, a
+                                if not d:
+                                    break  # later members rank higher: none cheaper
                 plan.append(o)
                 goals &= not_add[o]  # o also achieves its other adds at this layer
                 pending |= pre_mask[o]
