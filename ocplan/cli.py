@@ -4,8 +4,9 @@ Python API, prints the result and exits with a documented code
 only when they run, so ``ocplan solve`` starts fast."""
 from __future__ import annotations
 
+import atexit
+import gc
 import importlib
-import json
 import os
 import sys
 import time
@@ -208,6 +209,8 @@ def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memor
         out = result.to_json()
         if verdict is not None:
             out["validation"] = verdict.to_json()
+        import json
+
         click.echo(json.dumps(out))
         sys.exit(code)
 
@@ -284,6 +287,11 @@ def parse_cmd(file, domain):
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: user errors print one line and exit with their code."""
+    if argv is None:
+        # The process ends with the command: the interpreter's last garbage
+        # collection over everything imported and searched (6 ms on a trivial
+        # problem, more after a big search) would free nothing the OS won't.
+        atexit.register(gc.freeze)
     try:
         cli.main(args=argv, prog_name="ocplan", standalone_mode=False)
     except click.exceptions.Exit as e:
