@@ -87,6 +87,9 @@ def find_domain_file(problem_file: PathLike) -> Path:
     """The domain of a problem when none is given: ``domain.pddl`` beside it, the
     IPC per-problem names, else the shipped library by the problem's ``:domain``."""
     problem = Path(problem_file)
+    if not problem.is_file():  # say so before looking for its domain
+        raise InputError("problem file not found" if not problem.exists()
+                         else "problem is not a file", source=str(problem))
     stem = problem.stem
     folder = problem.parent
     for name in ("domain.pddl", f"domain_{stem}.pddl", f"{stem}-domain.pddl", f"domain-{stem}.pddl"):

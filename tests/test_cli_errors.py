@@ -20,6 +20,12 @@ def test_missing_problem_file(tmp_path):
     assert "PDDL file not found" in proc.stderr and proc.stderr.count("\n") == 1
 
 
+def test_missing_problem_file_without_domain_says_so(tmp_path):
+    proc = run("solve", str(tmp_path / "nope.pddl"))
+    assert proc.returncode == exitcodes.INPUT_ERROR
+    assert proc.stderr == f"{tmp_path / 'nope.pddl'}: error: problem file not found\n"
+
+
 def test_no_domain_found(tmp_path):
     p = tmp_path / "p01.pddl"
     p.write_text("(define (problem p) (:domain nowhere-to-be-found) (:init) (:goal (and)))")
