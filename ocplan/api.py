@@ -7,8 +7,8 @@ wired together.  The CLI and the tests go through these functions.
 """
 from __future__ import annotations
 
+import os
 import time
-from pathlib import Path
 from typing import Any, Callable
 
 from ocplan.errors import InputError
@@ -24,7 +24,7 @@ DEFAULT_SEARCH = "lazy_gbfs"
 #: With only a heuristic given, the search is A*.
 OPTIMAL_SEARCH = "astar"
 
-PathLike = str | Path
+PathLike = str | os.PathLike  # a str or a pathlib.Path
 
 
 class SolveResult:
@@ -83,27 +83,29 @@ class SolveResult:
 
 # --------------------------------------------------------------------------- domain lookup
 
-def find_domain_file(problem_file: PathLike) -> Path:
-    """The domain of a problem when none is given: ``domain.pddl`` beside it, the
-    IPC per-problem names, else the shipped library by the problem's ``:domain``."""
-    problem = Path(problem_file)
-    if not problem.is_file():  # say so before looking for its domain
-        raise InputError("problem file not found" if not problem.exists()
-                         else "problem is not a file", source=str(problem))
-    stem = problem.stem
-    folder = problem.parent
+def find_domain_file(problem_file: PathLike) -> str:
+    """The domain file of a problem when none is given: ``domain.pddl`` beside
+    it, the IPC per-problem names, else the shipped library by the problem's
+    ``:domain``.  (A str path: pathlib costs start-up time.)"""
+    problem = os.fspath(problem_file)
+    if not os.path.isfile(problem):  # say so before looking for its domain
+        raise InputError("problem file not found" if not os.path.exists(problem)
+                         else "problem is not a file", source=problem)
+    folder, base = os.path.split(problem)
+    stem = os.path.splitext(base)[0]
     for name in ("domain.pddl", f"domain_{stem}.pddl", f"{stem}-domain.pddl", f"domain-{stem}.pddl"):
-        if (folder / name).is_file():
-            return folder / name
+        candidate = os.path.join(folder, name)
+        if os.path.isfile(candidate):
+            return candidate
     wanted = read_domain_name(problem)
     found = library_domain_file(wanted) if wanted else None
     if found is not None:
-        return found
+        return str(found)
     raise InputError(
         f"no domain file found: looked for domain.pddl, domain_{stem}.pddl, {stem}-domain.pddl and "
         f"domain-{stem}.pddl beside it" + (f", and for domain {wanted!r} in the shipped library"
                                            if wanted else "") + "; pass --domain",
-        source=str(problem))
+        source=problem)
 
 
 def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem

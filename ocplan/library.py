@@ -7,10 +7,18 @@ package; a regular install puts it in ``<prefix>/share/ocplan/domains``
 from __future__ import annotations
 
 import sys
-from pathlib import Path
+from typing import TYPE_CHECKING
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
+
+# pathlib is imported when the library is looked at, not at start-up: a
+# solve with the domain beside the problem never needs it (~3 ms).
 
 def shipped_domains_dir() -> Path | None:
+    from pathlib import Path
+
     here = Path(__file__).resolve().parent
     for candidate in (here.parent / "domains", Path(sys.prefix) / "share" / "ocplan" / "domains"):
         if candidate.is_dir():

@@ -176,3 +176,22 @@ def test_default_solve_imports_no_dataclasses(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "False", \
         "a module on the solve path imports dataclasses (use ocplan.records)"
+
+
+def test_default_solve_imports_no_pathlib(tmp_path):
+    """Start-up guard: pathlib (with urllib.parse and ipaddress, ~3 ms) is not
+    needed to solve a problem whose domain lies beside it and write its plan.
+    (An editable install's import finder loads pathlib before ocplan runs.)"""
+    (tmp_path / "domain.pddl").write_text(
+        "(define (domain d) (:predicates (p)) (:action a :effect (p)))")
+    prob = tmp_path / "p.pddl"
+    prob.write_text("(define (problem q) (:domain d) (:goal (p)))")
+    code = ("import sys\nbefore = 'pathlib' in sys.modules\nfrom ocplan.cli import main\n"
+            "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+            "print(before or 'pathlib' not in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code, "solve", str(prob), "--quiet",
+                          "--plan-file", str(tmp_path / "p.plan")],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "True", "the solve path imports pathlib"
+    assert (tmp_path / "p.plan").read_text().splitlines()[-2:] == ["(a)", "; cost = 1 (unit cost)"]

@@ -8,7 +8,8 @@ message starts with ``FILE:LINE:COL`` and says which section it was found in.
 """
 from __future__ import annotations
 
-from pathlib import Path
+import os
+
 
 from ocplan.errors import (
     InputError,
@@ -577,15 +578,15 @@ def _untyped_scope(objects, init_nodes, goal_node) -> _Scope:
 
 # --------------------------------------------------------------------------- files
 
-def parse_domain_file(path: str | Path) -> ast.Domain:
+def parse_domain_file(path: str | os.PathLike) -> ast.Domain:
     return parse_domain(read_text(path, "PDDL"), str(path))
 
 
-def parse_problem_file(path: str | Path, domain: ast.Domain | None = None) -> ast.Problem:
+def parse_problem_file(path: str | os.PathLike, domain: ast.Domain | None = None) -> ast.Problem:
     return parse_problem(read_text(path, "PDDL"), str(path), domain)
 
 
-def read_domain_name(path: str | Path) -> str | None:
+def read_domain_name(path: str | os.PathLike) -> str | None:
     """The ``(:domain NAME)`` of a problem file, or None if it cannot be read."""
     try:
         root = _one_definition(read_text(path, "PDDL"), str(path))

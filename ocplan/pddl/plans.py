@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import os
 import re
-from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from ocplan.errors import InputError, PlanFormatError, Span
@@ -114,7 +113,7 @@ def _tokens(text: str, source: str):
     return toks, comments
 
 
-def parse_plan(text: str, source: str = "<plan>", base_dir: str | Path | None = None) -> PlanFile:
+def parse_plan(text: str, source: str = "<plan>", base_dir: str | os.PathLike | None = None) -> PlanFile:
     """Parse the text of a plan file.  ``base_dir`` resolves relative header paths."""
     toks, comments = _tokens(text, source)
     lines = text.splitlines()
@@ -198,17 +197,17 @@ def _step_text(lines: list[str], open_tok, close_tok) -> str:
     return " ".join(p for p in parts if p)
 
 
-def _resolve(path: str, base_dir: str | Path | None) -> str:
-    p = Path(os.path.expanduser(path))
-    if not p.is_absolute() and base_dir is not None:
-        p = Path(base_dir) / p
-    return str(p)
+def _resolve(path: str, base_dir: str | os.PathLike | None) -> str:
+    p = os.path.expanduser(path)
+    if not os.path.isabs(p) and base_dir is not None:
+        p = os.path.join(base_dir, p)
+    return p
 
 
-def read_plan_file(path: str | Path) -> PlanFile:
+def read_plan_file(path: str | os.PathLike) -> PlanFile:
     """Read and parse a plan file; a missing or unreadable file is an ``InputError``."""
-    p = Path(path)
-    return parse_plan(read_text(p, "plan"), str(p), base_dir=p.parent)
+    p = os.fspath(path)
+    return parse_plan(read_text(p, "plan"), p, base_dir=os.path.dirname(p))
 
 
 # --------------------------------------------------------------------------- writing
@@ -234,8 +233,8 @@ def format_plan(
     steps: Iterable[Any],
     cost: float | int,
     unit_cost: bool,
-    domain_file: str | Path | None = None,
-    problem_file: str | Path | None = None,
+    domain_file: str | os.PathLike | None = None,
+    problem_file: str | os.PathLike | None = None,
 ) -> str:
     """The IPC text of a plan, as ``ocplan solve`` prints it.
 
@@ -257,12 +256,12 @@ def format_plan(
 
 
 def write_plan_file(
-    path: str | Path,
+    path: str | os.PathLike,
     steps: Sequence[Any],
     cost: float | int,
     unit_cost: bool,
-    domain_file: str | Path | None = None,
-    problem_file: str | Path | None = None,
+    domain_file: str | os.PathLike | None = None,
+    problem_file: str | os.PathLike | None = None,
     overwrite: bool = False,
 ) -> None:
     """Write a plan file whose header names the domain and problem files.
@@ -270,20 +269,22 @@ def write_plan_file(
     Header paths are written relative to the plan file's folder when both lie
     on the same drive, so a checkout can move.  An existing file is kept
     (``InputError``) unless ``overwrite`` is true."""
-    p = Path(path)
-    if p.exists() and not overwrite:
-        raise InputError("plan file already exists (not overwritten)", source=str(p))
+    p = os.fspath(path)
+    if os.path.exists(p) and not overwrite:
+        raise InputError("plan file already exists (not overwritten)", source=p)
+    folder = os.path.dirname(os.path.realpath(p))
 
     def rel(f):
         if f is None:
             return None
         try:
-            return os.path.relpath(Path(f).resolve(), p.resolve().parent)
+            return os.path.relpath(os.path.realpath(f), folder)
         except ValueError:
-            return str(Path(f).resolve())
+            return os.path.realpath(f)
 
     text = format_plan(steps, cost, unit_cost, rel(domain_file), rel(problem_file))
     try:
-        p.write_text(text)
+        with open(p, "w", encoding="utf-8") as out:
+            out.write(text)
     except OSError as e:
-        raise InputError(f"cannot write plan file: {e.strerror}", source=str(p)) from None
+        raise InputError(f"cannot write plan file: {e.strerror}", source=p) from None
