@@ -47,13 +47,27 @@ _TABLE_LIMIT_BYTES = 256  # up to 2048 facts: tables of 256 x 256 tuples at most
 _BYTE_BITS = tuple(tuple(k for k in range(8) if b >> k & 1) for b in range(256))
 
 
+_decoders: dict[int, Callable[[int], list[int]]] = {}
+
+
 def make_decoder(n_facts: int) -> Callable[[int], list[int]]:
-    """A function ``state -> sorted list of the fact ids set in state``."""
+    """A function ``state -> sorted list of the fact ids set in state``.  One per
+    fact count is kept: its tables take milliseconds to build (8 ms for 440
+    facts) and the heuristic, the successor generator and the plan
+    post-processing of a task all need one."""
+    decode = _decoders.get(n_facts)
+    if decode is None:
+        if len(_decoders) >= 8:  # a bounded cache: tables of big tasks weigh megabytes
+            _decoders.clear()
+        decode = _decoders[n_facts] = _build_decoder(n_facts)
+    return decode
+
+
+def _build_decoder(n_facts: int) -> Callable[[int], list[int]]:
     nbytes = max(1, (n_facts + 7) // 8)
     if nbytes <= _TABLE_LIMIT_BYTES:
-        tables = tuple(
-            tuple(tuple(8 * pos + k for k in bb) for bb in _BYTE_BITS) for pos in range(nbytes)
-        )
+        tables = tuple(tuple([tuple([o + k for k in bb]) for bb in _BYTE_BITS])
+                       for o in range(0, 8 * nbytes, 8))
 
         def decode(state: int, tables=tables, nbytes=nbytes, zip=zip) -> list[int]:
             out: list[int] = []
