@@ -793,14 +793,17 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     # many, groups (key mask, member ids, member precondition masks).
     flat: list[tuple[int, ...] | None] = [None] * task.n_facts
     groups: list[tuple] = [()] * task.n_facts
+    op_key = [-1] * n_ops  # an operator's group key, the same for all its adds
     for fact, ops in enumerate(achievers):
         if len(ops) <= GROUP_ACHIEVERS_OVER:
             flat[fact] = tuple(ops)
             continue
         grouped: dict[int, list[int]] = {}
         for o in ops:
-            pre = rt.pre[o]
-            key = 1 << min(pre, key=lambda f: (needed[f], f)) if pre else 0
+            key = op_key[o]
+            if key < 0:
+                pre = rt.pre[o]
+                key = op_key[o] = 1 << min(pre, key=lambda f: (needed[f], f)) if pre else 0
             grouped.setdefault(key, []).append(o)
         if len(grouped) * GROUP_SIZE_AT_LEAST > len(ops):  # groups too small to pay
             flat[fact] = tuple(ops)
