@@ -86,41 +86,66 @@ class NaiveSuccessors:
         return [o for o, pm, nm in self._ops if (state & pm) == pm and not (state & nm)]
 
 
-# States answered by scanning before the tree is compiled: short searches
-# (a few hundred expansions) never pay for compiling, long ones barely notice.
-COMPILE_AFTER = 256
+# The tree costs 6-12 us per literal to compile (oc stacking, 102k literals:
+# 0.64 s) and saves 1-40 us per call over the operator index, so it pays off
+# only after thousands of calls (measured break-even: 1.7k on tpp p06, 16k on
+# oc stacking).  The index answers until the time spent in it reaches the
+# estimated compilation time (ski rental: at most twice the better choice).
+TREE_SECONDS_PER_LITERAL = 8e-6
 
 
 class SuccessorGenerator:
     """Applicable operators of a state (a new list per call, deterministic order).
 
-    The first ``compile_after`` calls scan every operator; then the decision
-    tree is compiled and answers from there on (``compile_after=0``: at once).
+    Calls are answered by the operator index (``indexed_applicable``) until the
+    time spent there reaches the tree's estimated compilation time; then the
+    decision tree is compiled and answers from there on.  ``compile_after=N``
+    instead compiles at the N-th call (``compile_after=0``: at once).
     """
 
-    def __init__(self, task: GroundTask, compile_after: int = COMPILE_AFTER) -> None:
+    def __init__(self, task: GroundTask, compile_after: int | None = None) -> None:
         self.task = task
         self.n_ops = len(task.operators)
         self.source: str | None = None
         self._tree: Callable[[int], list[int]] | None = None
-        if compile_after <= 0:
+        if compile_after is not None and compile_after <= 0:
             self._compile()
             assert self._tree is not None
             self._fn = self._tree
             return
         indexed = indexed_applicable(task)
         holder: list = [None]
-        calls = [0]
+        if compile_after is not None:
+            calls = [0]
 
-        def applicable(state, holder=holder, calls=calls, indexed=indexed,
-                       limit=compile_after):
+            def counted(state, holder=holder, calls=calls, indexed=indexed,
+                        limit=compile_after):
+                tree = holder[0]
+                if tree is not None:
+                    return tree(state)
+                calls[0] += 1
+                if calls[0] >= limit:
+                    holder[0] = self._compile()
+                return indexed(state)
+
+            self._fn = counted
+            return
+        from time import perf_counter
+
+        literals = sum(len(op.pre) + len(op.pre_neg) for op in task.operators)
+        rent = [literals * TREE_SECONDS_PER_LITERAL]  # index time left before compiling
+
+        def applicable(state, holder=holder, indexed=indexed, rent=rent,
+                       perf_counter=perf_counter):
             tree = holder[0]
             if tree is not None:
                 return tree(state)
-            calls[0] += 1
-            if calls[0] >= limit:
+            t = perf_counter()
+            ops = indexed(state)
+            rent[0] -= perf_counter() - t
+            if rent[0] <= 0:
                 holder[0] = self._compile()
-            return indexed(state)
+            return ops
 
         self._fn = applicable
 

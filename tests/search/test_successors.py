@@ -86,3 +86,16 @@ def test_the_operator_index_equals_the_scan(seed):
         indexed, naive = indexed_applicable(t), NaiveSuccessors(t)
         for s in states:
             assert indexed(s) == naive(s)
+
+
+@pytest.mark.parametrize("estimate,compiles", [(0.0, True), (1.0, False)])
+def test_timed_switch_compiles_once_the_index_has_cost_the_estimate(estimate, compiles,
+                                                                   monkeypatch):
+    from ocplan.search import successors
+
+    monkeypatch.setattr(successors, "TREE_SECONDS_PER_LITERAL", estimate)
+    task = random_task(4, n_facts=9, n_ops=25)
+    gen, naive = SuccessorGenerator(task), NaiveSuccessors(task)
+    for s in reachable_states(task):
+        assert gen(s) == naive(s)  # the same sorted list before and after the switch
+    assert gen.compiled is compiles
