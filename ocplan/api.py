@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 from ocplan.errors import InputError
 from ocplan.library import library_domain_file
+from ocplan.records import MutableRecord
 from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
 from ocplan.search.result import Plan, SearchStats, Status
 
@@ -27,12 +28,11 @@ OPTIMAL_SEARCH = "astar"
 PathLike = str | os.PathLike  # a str or a pathlib.Path
 
 
-class SolveResult:
-    """What ``solve`` returns.  ``bool(result)`` is True when a plan was found.
-    (A plain class: a dataclass costs start-up time.)"""
+class SolveResult(MutableRecord):
+    """What ``solve`` returns.  ``bool(result)`` is True when a plan was found."""
 
-    _FIELDS = ("status", "plan", "domain_file", "problem_file", "config", "statistics",
-               "unit_cost")
+    __slots__ = ("status", "plan", "domain_file", "problem_file", "config", "statistics",
+                 "unit_cost")
 
     def __init__(self, status: Status, plan: Plan | None, domain_file: str | None,
                  problem_file: str | None, config: dict[str, Any],
@@ -44,17 +44,6 @@ class SolveResult:
         self.config = config
         self.statistics = {} if statistics is None else statistics
         self.unit_cost = unit_cost
-
-    def __eq__(self, other: object) -> bool:
-        if other.__class__ is self.__class__:
-            return all(getattr(self, f) == getattr(other, f) for f in self._FIELDS)
-        return NotImplemented
-
-    __hash__ = None  # mutable
-
-    def __repr__(self) -> str:
-        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self._FIELDS)
-        return f"SolveResult({parts})"
 
     def __bool__(self) -> bool:
         return self.plan is not None

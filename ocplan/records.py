@@ -39,7 +39,7 @@ from operator import attrgetter
 from types import CellType, FunctionType
 from typing import Any
 
-__all__ = ["Record", "field", "fields", "replace", "FrozenError"]
+__all__ = ["Record", "MutableRecord", "field", "fields", "replace", "FrozenError"]
 
 
 class FrozenError(AttributeError):
@@ -374,3 +374,21 @@ def fields(obj: Record | type) -> tuple[str, ...]:
 def replace(obj: Record, /, **changes: Any) -> Record:
     """``obj.replace(**changes)``, as a function (like ``dataclasses.replace``)."""
     return obj.replace(**changes)
+
+
+class MutableRecord:
+    """Base of mutable result classes: ``==`` and ``repr`` over ``__slots__``,
+    like a (non-frozen) dataclass, without a dataclass's start-up cost."""
+
+    __slots__ = ()
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return all(getattr(self, f) == getattr(other, f) for f in self.__slots__)
+        return NotImplemented
+
+    __hash__ = None  # mutable
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self.__slots__)
+        return f"{self.__class__.__qualname__}({parts})"

@@ -4,7 +4,7 @@ from __future__ import annotations
 import enum
 from typing import Any
 
-from ocplan.records import Record
+from ocplan.records import MutableRecord, Record
 
 
 class Status(enum.Enum):
@@ -35,26 +35,7 @@ class Plan(Record):
         return iter(self.steps)
 
 
-class _Mutable:
-    """Base of the two mutable result classes: ``==`` and ``repr`` over
-    ``__slots__``, like a (non-frozen) dataclass.  Plain classes because a
-    dataclass costs start-up time."""
-
-    __slots__ = ()
-
-    def __eq__(self, other: object) -> bool:
-        if other.__class__ is self.__class__:
-            return all(getattr(self, f) == getattr(other, f) for f in self.__slots__)
-        return NotImplemented
-
-    __hash__ = None  # mutable
-
-    def __repr__(self) -> str:
-        parts = ", ".join(f"{f}={getattr(self, f)!r}" for f in self.__slots__)
-        return f"{self.__class__.__qualname__}({parts})"
-
-
-class SearchStats(_Mutable):
+class SearchStats(MutableRecord):
     """Counters of one search; ``extra`` holds search-specific figures."""
 
     __slots__ = ("expanded", "generated", "evaluated", "reopened", "search_seconds", "extra")
@@ -70,7 +51,7 @@ class SearchStats(_Mutable):
         self.extra = {} if extra is None else extra
 
 
-class SearchResult(_Mutable):
+class SearchResult(MutableRecord):
     __slots__ = ("status", "plan", "stats", "config")
 
     def __init__(self, status: Status, plan: Plan | None, stats: SearchStats,
