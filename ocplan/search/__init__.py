@@ -10,6 +10,7 @@ Heuristics: blind, goalcount, hmax, hadd, hff, lmcut.
 Layout: successors.py (compiled decision tree), space.py (state registry, plans),
 astar.py, gbfs.py, lazy.py, bfs.py (searches), budget.py (limits, progress),
 heuristics/ (one module per family), registry.py (names, properties, solve_task),
+portfolio.py (the default configuration: lazy GBFS + hFF in two phases),
 postprocess.py (satisficing plans shortened: action elimination, then plan
 neighbourhood graph search; the api calls ``eliminate_actions``).
 """
