@@ -91,7 +91,7 @@ class NaiveSuccessors:
 # only after thousands of calls (measured break-even: 1.7k on tpp p06, 16k on
 # oc stacking).  The index answers until the time spent in it reaches the
 # estimated compilation time (ski rental: at most twice the better choice).
-TREE_SECONDS_PER_LITERAL = 8e-6
+TREE_SECONDS_PER_LITERAL = 4e-6
 
 
 class SuccessorGenerator:
