@@ -89,8 +89,10 @@ class NaiveSuccessors:
 # The tree costs 6-12 us per literal to compile (oc stacking, 102k literals:
 # 0.64 s) and saves 1-40 us per call over the operator index, so it pays off
 # only after thousands of calls (measured break-even: 1.7k on tpp p06, 16k on
-# oc stacking).  The index answers until the time spent in it reaches the
-# estimated compilation time (ski rental: at most twice the better choice).
+# oc stacking).  The index answers until the time spent in it reaches
+# TREE_SECONDS_PER_LITERAL per literal, about half the compilation (as in ski
+# rental; half, because searches that get that far tend to go on: blind A* on
+# paper-16 makes 71k calls).
 TREE_SECONDS_PER_LITERAL = 4e-6
 
 
