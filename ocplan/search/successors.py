@@ -100,7 +100,7 @@ class SuccessorGenerator:
     """Applicable operators of a state (a new list per call, deterministic order).
 
     Calls are answered by the operator index (``indexed_applicable``) until the
-    time spent there reaches the tree's estimated compilation time; then the
+    time spent there reaches about half the tree's compilation time; then the
     decision tree is compiled and answers from there on.  ``compile_after=N``
     instead compiles at the N-th call (``compile_after=0``: at once).
     """
