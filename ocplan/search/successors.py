@@ -42,15 +42,10 @@ def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
     if ref is not None and ref() is task:
         return fn
     n = task.n_facts
-    needed = [0] * n
-    for op in task.operators:
-        for f in op.pre:
-            needed[f] += 1
     filed: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
     free = []
-    for o, op in enumerate(task.operators):
-        if op.pre:
-            key = min(op.pre, key=lambda f: (needed[f], f))
+    for o, key in enumerate(task.key_preconditions()):
+        if key >= 0:
             filed[key].append((o, task.pre_mask[o], task.neg_mask[o]))
         else:
             free.append((o, task.neg_mask[o]))

@@ -129,6 +129,22 @@ class GroundTask:
     def n_facts(self) -> int:
         return len(self.facts)
 
+    def key_preconditions(self) -> list[int]:
+        """Per operator, its positive precondition needed by the fewest
+        operators (ties: the lower fact id), or -1 without preconditions: as
+        a rule a rarely true fact, under which the operator indexes of the
+        successor generator and the relaxation file it.  Computed once."""
+        keys = self.__dict__.get("_key_preconditions")
+        if keys is None:
+            needed = [0] * len(self.facts)
+            for op in self.operators:
+                for f in op.pre:
+                    needed[f] += 1
+            keys = [min(op.pre, key=lambda f: (needed[f], f)) if op.pre else -1
+                    for op in self.operators]
+            self.__dict__["_key_preconditions"] = keys
+        return keys
+
     def is_goal(self, state: State) -> bool:
         return (state & self.goal_mask) == self.goal_mask and not (state & self.goal_neg_mask)
 

@@ -497,17 +497,12 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
     # As the successor generator: answer from an operator index (each operator
     # filed under its precondition needed by the fewest operators) until the
     # tree pays for its compilation.
-    needed = [0] * task.n_facts
-    for pre in rt.pre:
-        for f in pre:
-            needed[f] += 1
     filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
     free = 0
-    for o, pre in enumerate(rt.pre):
+    for o, key in enumerate(task.key_preconditions()):
         if not add_mask[o]:
             continue
-        if pre:
-            key = min(pre, key=lambda f: (needed[f], f))
+        if key >= 0:
             filed[key].append((pre_mask[o], add_mask[o]))
         else:
             free |= add_mask[o]
@@ -541,18 +536,14 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     fact is reached and leaves it once it fires, so each layer checks only
     operators not fired yet (oc paper-16: ~2x faster per layer than the
     compiled relaxed step, which also costs 0.66 s to compile)."""
-    needed = [0] * task.n_facts
-    for pre in rt.pre:
-        for f in pre:
-            needed[f] += 1
     filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
     free = 0
-    for o, pre in enumerate(rt.pre):
+    for o, key in enumerate(task.key_preconditions()):
         am = task.add_mask[o]
         if not am:
             continue
-        if pre:
-            filed[min(pre, key=lambda f: (needed[f], f))].append((rt.pre_mask[o], am))
+        if key >= 0:
+            filed[key].append((rt.pre_mask[o], am))
         else:
             free |= am
 
@@ -776,10 +767,7 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     fact is not in R(k-1) is skipped with one test.  On the paper's oc domain
     a fact has about 290 achievers in about 12 groups."""
     n_ops = len(rt.costs)
-    needed = [0] * task.n_facts
-    for pre in rt.pre:
-        for f in pre:
-            needed[f] += 1
+    key_pre = task.key_preconditions()
     # rank[o]: o's position in (precondition count, id) order, the tie-break.
     order = sorted(range(n_ops), key=lambda o: (rt.pre_count[o], o))
     rank = [0] * n_ops
@@ -793,17 +781,13 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     # many, groups (key mask, member ids, member precondition masks).
     flat: list[tuple[int, ...] | None] = [None] * task.n_facts
     groups: list[tuple] = [()] * task.n_facts
-    op_key = [-1] * n_ops  # an operator's group key, the same for all its adds
     for fact, ops in enumerate(achievers):
         if len(ops) <= GROUP_ACHIEVERS_OVER:
             flat[fact] = tuple(ops)
             continue
         grouped: dict[int, list[int]] = {}
         for o in ops:
-            key = op_key[o]
-            if key < 0:
-                pre = rt.pre[o]
-                key = op_key[o] = 1 << min(pre, key=lambda f: (needed[f], f)) if pre else 0
+            key = 1 << key_pre[o] if key_pre[o] >= 0 else 0
             grouped.setdefault(key, []).append(o)
         if len(grouped) * GROUP_SIZE_AT_LEAST > len(ops):  # groups too small to pay
             flat[fact] = tuple(ops)
