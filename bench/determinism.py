@@ -89,12 +89,8 @@ def main(argv: list[str] | None = None) -> int:
              "", "| config | problem | solved | distinct plans | plan lengths | identical |",
              "|---|---|---|---|---|---|"]
     lines += [f"| {' | '.join(map(str, row))} |" for row in table]
-    text = "\n".join(lines) + "\n"
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
     print()
-    print(text)
+    harness.write_report(lines, args.out)
     return 0 if ocplan_ok else 1
 
 

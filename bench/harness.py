@@ -389,6 +389,16 @@ def validate_with_plancheck(plan: Path, domain: Path, problem: Path) -> tuple[bo
 
 # --------------------------------------------------------------------------- small helpers
 
+def write_report(lines: list[str], out: str | Path | None) -> None:
+    """Print a Markdown report and, when ``out`` is given, write it there too."""
+    text = "\n".join(lines) + "\n"
+    if out:
+        path = Path(out)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    print(text, end="")
+
+
 def median(xs: list[float]) -> float | None:
     return statistics.median(xs) if xs else None
 

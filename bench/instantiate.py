@@ -171,12 +171,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"{per20k:.2f} s per 20,000 operators")
     else:
         lines.append(f"- no task with >= {0.5 * TARGET_OPS:.0f} operators found")
-    text = "\n".join(lines) + "\n"
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
     print()
-    print(text)
+    harness.write_report(lines, args.out)
     return 0
 
 

@@ -19,6 +19,10 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from harness import write_report  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 IPC = Path("/work/shared/benchmarks/ipc")
 CONFIGS = ("plain-lmcut", "orbit-lmcut", "orbit-blind", "optimal")
@@ -108,10 +112,7 @@ def main() -> None:
                          else r["status"])
         lines.append(f"| {row['problem']} | " + " | ".join(cells) + " |")
     lines.append("| **solved** | " + " | ".join(str(solved[c]) for c in configs) + " |")
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_report(lines, args.out)
 
 
 if __name__ == "__main__":

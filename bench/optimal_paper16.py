@@ -24,7 +24,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import fast_downward_script, timed  # noqa: E402
+from harness import fast_downward_script, timed, write_report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
@@ -96,10 +96,7 @@ def main() -> None:
         lines.append(f"| {problem} | ratio ocplan/FD | {ratio:.2f} | {ratio_user:.2f} | | | "
                      f"config {cfg}, group {ours[-1].get('symmetry_group')} |")
     lines += ["", f"worst wall ratio: {max(ratios):.2f} (target <= 1.0)"]
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_report(lines, args.out)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import fast_downward_script, timed  # noqa: E402
+from harness import fast_downward_script, timed, write_report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
@@ -100,10 +100,7 @@ def main() -> None:
                             f"{'met' if ok else 'NOT met'} (ratio {fmt(rw)}, "
                             f"{o['steps']} steps)")
     lines += [""] + verdicts
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_report(lines, args.out)
 
 
 if __name__ == "__main__":

@@ -132,11 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         "", "Largest top-level imports (`-X importtime`, cumulative):", "",
         "| module | ms |", "|---|---|",
     ] + [f"| {name} | {us / 1000:.1f} |" for us, name in top]
-    text = "\n".join(lines) + "\n"
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
-    print(text)
+    harness.write_report(lines, args.out)
     return 0 if (med <= TARGET_S and not heavy and ok_runs == args.runs) else 1
 
 
