@@ -1,3 +1,3 @@
-from ocplan.cli import main
+from ocplan.entry import main
 
 main()

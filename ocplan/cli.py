@@ -4,17 +4,14 @@ Python API, prints the result and exits with a documented code
 only when they run, so ``ocplan solve`` starts fast."""
 from __future__ import annotations
 
-import atexit
-import gc
 import importlib
-import os
 import sys
 import time
 
 import click
 
 from ocplan import exitcodes
-from ocplan.errors import InputError, OcplanError
+from ocplan.solve_command import guarded
 
 # name -> ("module:attribute" of a click command, imported on first use; its
 # one-line help, so that --help imports nothing).
@@ -90,61 +87,6 @@ def experiment() -> None:
 
 # --------------------------------------------------------------------------- solve
 
-_STATUS_EXIT = {
-    "solved": exitcodes.SUCCESS,
-    "solved-optimally": exitcodes.SUCCESS,
-    "unsolvable": exitcodes.UNSOLVABLE,
-    "unsolved": exitcodes.UNSOLVED_INCOMPLETE,
-    "timeout": exitcodes.TIMEOUT,
-    "memout": exitcodes.MEMOUT,
-}
-
-
-class _Progress:
-    """A one-line progress display on stderr, only when stderr is a terminal and
-    the search has run for more than a second."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled and sys.stderr.isatty()
-        self.start = time.perf_counter()
-        self.shown = False
-
-    def __call__(self, info: dict) -> None:
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.start
-        if elapsed < 1.0:
-            return
-        parts = [f"{k} {v}" for k, v in info.items()]
-        sys.stderr.write(f"\r[{elapsed:7.1f} s] " + ", ".join(parts) + "\033[K")
-        sys.stderr.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            sys.stderr.write("\n")
-
-
-def _may_overwrite_plan_file(path: str) -> bool:
-    """An existing file is replaced only if it is itself a plan (checked before solving)."""
-    from ocplan.pddl.plans import read_plan_file
-
-    if not os.path.exists(path):
-        return False
-    try:
-        read_plan_file(path)
-    except OcplanError:
-        raise InputError("exists and is not a plan file: not overwritten", source=path) from None
-    return True
-
-
-def _write_plan_file(path: str, result, overwrite: bool) -> None:
-    from ocplan.pddl.plans import write_plan_file
-
-    write_plan_file(path, result.plan.steps, result.cost, result.unit_cost,
-                    result.domain_file, result.problem_file, overwrite=overwrite)
-
-
 @cli.command()
 @click.argument("problem", type=click.Path(dir_okay=False))
 @click.option("--domain", "-d", type=click.Path(dir_okay=False),
@@ -171,82 +113,18 @@ def _write_plan_file(path: str, result, overwrite: bool) -> None:
 @click.option("--raw-plan", is_flag=True,
               help="Keep the plan as the search found it (no post-processing).")
 @click.option("--quiet", "-q", is_flag=True, help="No statistics on stderr.")
-def solve(problem, domain, search, heuristic, optimal, weight, time_limit, memory_limit,
-          plan_file, as_json, do_validate, physics, raw_plan, quiet):
+def solve(**params):
     """Solve PROBLEM and print the plan in IPC format.
 
     The plan goes to stdout, one (action arg ...) per line, then a cost line;
     statistics go to stderr.
     """
-    from ocplan import api
+    from ocplan.solve_command import run_solve, usage_problem
 
-    if physics and not do_validate:
-        raise click.UsageError("--physics needs --validate")
-    if weight is not None and weight < 1:
-        raise click.UsageError("--weight must be at least 1")
-    if optimal and weight not in (None, 1):
-        raise click.UsageError("--optimal cannot be combined with --weight (weighted A* is not optimal)")
-    overwrite = _may_overwrite_plan_file(plan_file) if plan_file else False
-    progress = _Progress(not quiet and not as_json)
-    try:
-        result = api.solve(problem, domain, search=search, heuristic=heuristic, optimal=optimal,
-                           weight=weight, time_limit=time_limit, memory_limit_mb=memory_limit,
-                           progress=progress, eliminate=not raw_plan)
-    finally:
-        progress.close()
-    verdict = None
-    if do_validate and result.plan is not None:
-        from ocplan.validate import validate_solution
-
-        verdict = validate_solution(result, physics=physics)
-    if plan_file and result.plan is not None:
-        _write_plan_file(plan_file, result, overwrite)
-
-    code = _STATUS_EXIT[result.status.value]
-    if verdict is not None and not verdict.valid:
-        code = exitcodes.PLAN_INVALID
-    if as_json:
-        out = result.to_json()
-        if verdict is not None:
-            out["validation"] = verdict.to_json()
-        import json
-
-        click.echo(json.dumps(out))
-        sys.exit(code)
-
-    stats = result.statistics
-    if result.plan is not None:
-        from ocplan.pddl.plans import format_plan
-
-        click.echo(format_plan(result.plan.steps, result.cost, result.unit_cost), nl=False)
-    if not quiet:
-        err = lambda s: click.echo(s, err=True)  # noqa: E731
-        err(f"; domain: {result.domain_file}")
-        err("; configuration: " + " + ".join(
-            str(v) if k in ("search", "heuristic") else f"{k}={v}"
-            for k, v in result.config.items() if v is not None))
-        err(f"; instantiation: {stats['instantiate_s']:.3f} s, {stats['facts']} facts, "
-            f"{stats['operators']} operators (parsing {stats['parse_s']:.3f} s)")
-        err(f"; search: {stats['search_s']:.3f} s, {stats['expanded']} expanded, "
-            f"{stats['generated']} generated, {stats['evaluated']} evaluated")
-        if result.plan is not None:
-            kind = "optimal" if result.optimal else "not proven optimal"
-            raw = stats.get("plan_length_before_elimination")
-            shortened = f", {raw} before post-processing" if raw else ""
-            err(f"; plan: {len(result.plan)} steps, cost {result.cost} ({kind}{shortened})")
-        else:
-            err(f"; no plan: {_NO_PLAN[result.status.value]}")
-        if verdict is not None:
-            err(verdict.summary())
-    sys.exit(code)
-
-
-_NO_PLAN = {
-    "unsolvable": "proven unsolvable (the reachable state space holds no goal state)",
-    "unsolved": "search ended without a plan (unsolvability not proven)",
-    "timeout": "time limit reached",
-    "memout": "memory limit reached",
-}
+    mistake = usage_problem(**params)
+    if mistake:
+        raise click.UsageError(mistake)
+    sys.exit(run_solve(**params))
 
 
 # --------------------------------------------------------------------------- small tools
@@ -286,37 +164,24 @@ def parse_cmd(file, domain):
 # --------------------------------------------------------------------------- entry point
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point: user errors print one line and exit with their code."""
-    if argv is None:
-        # The process ends with the command: the interpreter's last garbage
-        # collection over everything imported and searched (6 ms on a trivial
-        # problem, more after a big search) would free nothing the OS won't.
-        atexit.register(gc.freeze)
+    """The click CLI: user errors print one line and exit with their code
+    (the console script is ``ocplan.entry:main``, which comes here for all but
+    a plain ``ocplan solve``)."""
+    sys.exit(guarded(lambda: _run_click(argv)))
+
+
+def _run_click(argv: list[str] | None) -> int:
     try:
         cli.main(args=argv, prog_name="ocplan", standalone_mode=False)
     except click.exceptions.Exit as e:
-        sys.exit(e.exit_code)
+        return e.exit_code
     except click.ClickException as e:
         e.show()
-        sys.exit(exitcodes.INPUT_ERROR)
+        return exitcodes.INPUT_ERROR
     except click.exceptions.Abort:
         click.echo("aborted", err=True)
-        sys.exit(130)
-    except OcplanError as e:
-        click.echo(str(e), err=True)
-        sys.exit(e.exit_code)
-    except KeyboardInterrupt:
-        click.echo("interrupted", err=True)
-        sys.exit(130)
-    except BrokenPipeError:
-        sys.exit(0)
-    except Exception as e:  # a bug: say so in one line; OCPLAN_DEBUG=1 shows the traceback
-        if os.environ.get("OCPLAN_DEBUG"):
-            raise
-        click.echo(f"ocplan: internal error: {type(e).__name__}: {e} "
-                   f"(this is a bug; rerun with OCPLAN_DEBUG=1 for details)", err=True)
-        sys.exit(exitcodes.INTERNAL_ERROR)
-    sys.exit(0)
+        return 130
+    return exitcodes.SUCCESS
 
 
 if __name__ == "__main__":

@@ -168,7 +168,7 @@ def test_default_solve_imports_no_dataclasses(tmp_path):
     dom.write_text("(define (domain d) (:predicates (p)) (:action a :effect (p)))")
     prob = tmp_path / "p.pddl"
     prob.write_text("(define (problem q) (:domain d) (:goal (p)))")
-    code = ("import sys\nfrom ocplan.cli import main\n"
+    code = ("import sys\nfrom ocplan.entry import main\n"
             "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
             "print('dataclasses' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code, "solve", str(prob), "--domain", str(dom),
@@ -186,7 +186,7 @@ def test_default_solve_imports_no_pathlib(tmp_path):
         "(define (domain d) (:predicates (p)) (:action a :effect (p)))")
     prob = tmp_path / "p.pddl"
     prob.write_text("(define (problem q) (:domain d) (:goal (p)))")
-    code = ("import sys\nbefore = 'pathlib' in sys.modules\nfrom ocplan.cli import main\n"
+    code = ("import sys\nbefore = 'pathlib' in sys.modules\nfrom ocplan.entry import main\n"
             "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
             "print(before or 'pathlib' not in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code, "solve", str(prob), "--quiet",

@@ -778,27 +778,27 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
         for a in rt.adds[o]:
             achievers[a].append(o)
     # Per fact, either its achievers in rank order (``flat``), or, when it has
-    # many, groups (key mask, member ids, member precondition masks).
-    flat: list[tuple[int, ...] | None] = [None] * task.n_facts
+    # many, groups (key mask, members); achievers as (id, precondition mask).
+    pre_mask = rt.pre_mask
+    flat: list[tuple[tuple[int, int], ...] | None] = [None] * task.n_facts
     groups: list[tuple] = [()] * task.n_facts
     for fact, ops in enumerate(achievers):
         if len(ops) <= GROUP_ACHIEVERS_OVER:
-            flat[fact] = tuple(ops)
+            flat[fact] = tuple((o, pre_mask[o]) for o in ops)
             continue
         grouped: dict[int, list[int]] = {}
         for o in ops:
             key = 1 << key_pre[o] if key_pre[o] >= 0 else 0
             grouped.setdefault(key, []).append(o)
         if len(grouped) * GROUP_SIZE_AT_LEAST > len(ops):  # groups too small to pay
-            flat[fact] = tuple(ops)
+            flat[fact] = tuple((o, pre_mask[o]) for o in ops)
             continue
-        groups[fact] = tuple((key, tuple(ms), tuple(rt.pre_mask[o] for o in ms))
+        groups[fact] = tuple((key, tuple((o, pre_mask[o]) for o in ms))
                              for key, ms in grouped.items())
 
     def hff_difficulty(state, build=layer_builder(task, rt), gm=task.goal_mask,
                        flat=flat, groups=groups, rank=rank, n_ops=n_ops,
-                       pre_mask=rt.pre_mask, not_add=[~m for m in task.add_mask],
-                       INF=INF, zip=zip):
+                       pre_mask=pre_mask, not_add=[~m for m in task.add_mask], INF=INF):
         if (state & gm) == gm:
             return 0, [], []
         layers = build(state)
@@ -828,31 +828,43 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
                 # (difficulty, rank).
                 g = (goals & -goals).bit_length() - 1
                 ach = flat[g]
+                # Difficulty: the missing sets shrink layer by layer and every
+                # precondition holds in R(k-1), so the sum stops at the first
+                # layer holding them all, or once it cannot beat the best.
                 if ach is not None:  # in rank order: the first of least difficulty
                     best_d = 1 << 30
-                    for a in ach:
-                        pm = pre_mask[a]
+                    for a, pm in ach:
                         if (below & pm) == pm:
                             d = 0
-                            for j in range(k - 1):
-                                d += (pm & missing[j]).bit_count()
+                            for m in missing:
+                                x = pm & m
+                                if not x:
+                                    break
+                                d += x.bit_count()
+                                if d >= best_d:
+                                    break
                             if d < best_d:
                                 best_d, o = d, a
                                 if not d:
                                     break
                 else:
-                    best = -1
-                    for key, members, masks in groups[g]:
+                    best_d = 1 << 30
+                    best_rank = n_ops
+                    for key, members in groups[g]:
                         if (below & key) != key:
                             continue
-                        for a, pm in zip(members, masks):
+                        for a, pm in members:
                             if (below & pm) == pm:
                                 d = 0
-                                for j in range(k - 1):
-                                    d += (pm & missing[j]).bit_count()
-                                v = d * n_ops + rank[a]
-                                if best < 0 or v < best:
-                                    best, o = v, a
+                                for m in missing:
+                                    x = pm & m
+                                    if not x:
+                                        break
+                                    d += x.bit_count()
+                                    if d > best_d:
+                                        break
+                                if d < best_d or (d == best_d and rank[a] < best_rank):
+                                    best_d, best_rank, o = d, rank[a], a
                                 if not d:
                                     break  # later members rank higher: none cheaper
                 plan.append(o)
