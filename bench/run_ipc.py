@@ -31,13 +31,36 @@ import plancheck  # noqa: E402
 
 FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length", "cost",
           "expansions", "valid", "cpu_s", "peak_rss_mb", "exit_code", "instantiate_s", "search_s",
-          "operators", "valid_plancheck", "valid_ocplan", "note"]
+          "operators", "valid_plancheck", "valid_ocplan", "note", "run", "hashseed"]
+
+
+def median_runs(rows: list[dict]) -> list[dict]:
+    """One row per (config, problem): with ``--repeat``, the run of median wall
+    time (the lower median for an even count), so its status, plan length and
+    expansions belong together; its ``valid`` is the worst verdict of all the
+    solved runs, so an invalid plan in any run shows; ``runs`` says how many
+    runs there were and how many solved."""
+    groups: dict[tuple[str, str, str], list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["config"], r["domain"], r["problem"]), []).append(r)
+    out = []
+    for runs in groups.values():
+        runs = sorted(runs, key=lambda r: float(r["wall_s"]))
+        row = dict(runs[(len(runs) - 1) // 2])
+        verdicts = [r["valid"] for r in runs if r["status"] == "solved"]
+        bad = [v for v in verdicts if v not in ("yes", "")]
+        if row["status"] == "solved" and bad:
+            row["valid"] = bad[0]
+        row["runs"] = f"{sum(r['status'] == 'solved' for r in runs)}/{len(runs)}"
+        out.append(row)
+    return out
 
 
 # --------------------------------------------------------------------------- running
 
 def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace: float,
-            env: dict[str, str], plans_dir: Path, use_ocplan_validate: bool) -> dict:
+            env: dict[str, str], plans_dir: Path, use_ocplan_validate: bool,
+            run: int = 1, plan_suffix: str = "") -> dict:
     with tempfile.TemporaryDirectory(prefix="ocplan-bench-") as tmp:
         work = Path(tmp)
         dom, pfile = harness.fresh_copy(prob, work)
@@ -55,9 +78,10 @@ def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace
                "instantiate_s": out.extra.get("instantiate_s") or "",
                "search_s": out.extra.get("search_s") or "",
                "operators": out.extra.get("operators") or "",
-               "valid_plancheck": "", "valid_ocplan": "", "note": out.note}
+               "valid_plancheck": "", "valid_ocplan": "", "note": out.note,
+               "run": run, "hashseed": env.get("PYTHONHASHSEED", "")}
         if out.status == "solved" and out.plan_file is not None:
-            plan_copy = plans_dir / cfg.name / f"{prob.domain_name}-{prob.name}.plan"
+            plan_copy = plans_dir / cfg.name / f"{prob.domain_name}-{prob.name}{plan_suffix}.plan"
             plan_copy.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(out.plan_file, plan_copy)
             _validate(row, out.plan_file, prob, use_ocplan_validate)
@@ -114,7 +138,10 @@ def _f(x: float | None, digits: int = 2) -> str:
 
 
 def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str, list[str]]:
-    """Markdown summary and the headline lines (also printed to stdout)."""
+    """Markdown summary and the headline lines (also printed to stdout).  With
+    repeated runs, every table uses the run of median wall time
+    (``median_runs``)."""
+    rows = median_runs(rows)
     configs = list(dict.fromkeys(r["config"] for r in rows))
     by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
     problems = sorted({(r["domain"], r["problem"]) for r in rows})
@@ -294,7 +321,8 @@ def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int
     for r in rows:
         if r["status"] != "solved":
             continue
-        plan = out / "plans" / r["config"] / f"{r['domain']}-{r['problem']}.plan"
+        plan = out / "plans" / r["config"] / \
+            f"{r['domain']}-{r['problem']}{_plan_suffix(int(r.get('run') or 1))}.plan"
         prob = index.get(f"{r['domain']}/{r['problem']}")
         if prob is None or not plan.exists():
             continue
@@ -324,6 +352,10 @@ def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int
     return 0
 
 
+def _plan_suffix(run: int) -> str:
+    return "" if run == 1 else f"-r{run}"
+
+
 # --------------------------------------------------------------------------- main
 
 def main(argv: list[str] | None = None) -> int:
@@ -343,7 +375,13 @@ def main(argv: list[str] | None = None) -> int:
                     help="output directory (default bench/results/ipc)")
     ap.add_argument("--resume", action="store_true",
                     help="keep DIR/results.csv and skip runs already in it")
-    ap.add_argument("--hashseed", help="set PYTHONHASHSEED for every run (default: inherit)")
+    ap.add_argument("--hashseed", help="set PYTHONHASHSEED for every run (default: inherit; "
+                                       "with --repeat, run k gets k-1)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per configuration and problem; the tables use the run of median "
+                         "wall time.  Without --hashseed run k has PYTHONHASHSEED=k-1, so the "
+                         "repeats also sample the hash seed that Python planners' times "
+                         "depend on (default 1)")
     ap.add_argument("--no-ocplan-validate", action="store_true",
                     help="do not use `ocplan validate` even when it exists")
     ap.add_argument("--summary-only", action="store_true",
@@ -353,6 +391,8 @@ def main(argv: list[str] | None = None) -> int:
                          "available now, update DIR/results.csv and the summary")
     ap.add_argument("--ipc-dir", default=str(harness.IPC_DIR))
     args = ap.parse_args(argv)
+    if args.repeat < 1:
+        ap.error("--repeat must be at least 1")
     harness.exit_on_sigterm()
 
     out = Path(args.out)
@@ -420,13 +460,18 @@ def main(argv: list[str] | None = None) -> int:
               f"- problems: {len(problems)} of {n_total}; configurations: "
               + ", ".join(f"`{c.name}` ({c.description})" for c in configs),
               f"- plan validation: {validators}",
-              f"- PYTHONHASHSEED: {args.hashseed if args.hashseed is not None else 'inherited'}",
+              f"- PYTHONHASHSEED: " + (args.hashseed if args.hashseed is not None else
+                                        "0, 1, ... per repeat" if args.repeat > 1 else
+                                        "inherited"),
+              f"- runs per configuration and problem: {args.repeat}"
+              + (" (tables: the run of median wall time)" if args.repeat > 1 else ""),
               f"- ocplan code: {harness.code_version()} at start"]
     (out / "header.md").write_text("\n".join(header) + "\n")
 
     done: set[tuple[str, str, str]] = set()
     if args.resume:
-        done = {(r["config"], r["domain"], r["problem"]) for r in read_rows(csv_path)}
+        done = {(r["config"], r["domain"], r["problem"], int(r.get("run") or 1))
+                for r in read_rows(csv_path)}
     elif csv_path.exists():
         csv_path.unlink()
     new_file = not csv_path.exists()
@@ -435,20 +480,22 @@ def main(argv: list[str] | None = None) -> int:
         writer = csv.DictWriter(fcsv, fieldnames=FIELDS)
         if new_file:
             writer.writeheader()
-        total = len(problems) * len(configs)
+        total = len(problems) * len(configs) * args.repeat
         i = 0
         for prob in problems:
             for cfg in configs:
-                i += 1
-                if (cfg.name, prob.domain_name, prob.name) in done:
-                    continue
-                row = run_one(cfg, prob, args.time_limit, args.grace, env, plans_dir, use_val)
-                writer.writerow(row)
-                fcsv.flush()
-                print(f"[{i}/{total}] {cfg.name:22s} {prob.key:32s} {row['status']:11s} "
-                      f"{float(row['wall_s']):7.2f} s  len {row['plan_length'] or '-':>4} "
-                      f"exp {row['expansions'] or '-':>8}  valid {row['valid'] or '-'}"
-                      + (f"  [{row['note'][:60]}]" if row['note'] else ""), flush=True)
+                for run in range(1, args.repeat + 1):
+                    i += 1
+                    if (cfg.name, prob.domain_name, prob.name, run) in done:
+                        continue
+                    run_env = env
+                    if args.repeat > 1 and args.hashseed is None:
+                        run_env = dict(env, PYTHONHASHSEED=str(run - 1))
+                    row = run_one(cfg, prob, args.time_limit, args.grace, run_env, plans_dir,
+                                  use_val, run, _plan_suffix(run))
+                    writer.writerow(row)
+                    fcsv.flush()
+                    _print_row(i, total, cfg.name, prob.key, row)
 
     rows = read_rows(csv_path)
     text, head = summarize(rows, n_total, header)
@@ -457,6 +504,14 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(head))
     print(f"\nwrote {csv_path} and {out / 'summary.md'}")
     return 0
+
+
+def _print_row(i: int, total: int, config: str, key: str, row: dict) -> None:
+    run = f" run {row['run']}" if int(row["run"]) > 1 else ""
+    print(f"[{i}/{total}] {config:22s} {key:32s} {row['status']:11s} "
+          f"{float(row['wall_s']):7.2f} s  len {row['plan_length'] or '-':>4} "
+          f"exp {row['expansions'] or '-':>8}  valid {row['valid'] or '-'}{run}"
+          + (f"  [{row['note'][:60]}]" if row['note'] else ""), flush=True)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ package; a regular install puts it in ``<prefix>/share/ocplan/domains``
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
+TYPE_CHECKING = False  # not from typing: 4.5 ms at start-up
 
 if TYPE_CHECKING:
     from pathlib import Path

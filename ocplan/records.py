@@ -37,7 +37,9 @@ from __future__ import annotations
 
 from operator import attrgetter
 from types import CellType, FunctionType
-from typing import Any
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
+    from typing import Any
 
 __all__ = ["Record", "MutableRecord", "field", "fields", "replace", "FrozenError"]
 

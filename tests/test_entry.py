@@ -98,18 +98,21 @@ def _run(code, *args, tmp_path):
                           timeout=60, cwd=tmp_path)
 
 
-def test_plain_solve_does_not_import_click(tmp_path):
+def test_plain_solve_does_not_import_click_or_typing(tmp_path):
+    """Start-up guard: click (25 ms) and typing (4.5 ms) are not needed to solve.
+    (An editable install's import finder may load typing before ocplan runs.)"""
     (tmp_path / "domain.pddl").write_text(
         "(define (domain d) (:predicates (p)) (:action a :effect (p)))")
     (tmp_path / "p.pddl").write_text("(define (problem q) (:domain d) (:goal (p)))")
-    code = ("import sys\nfrom ocplan.entry import main\n"
+    code = ("import sys\ntyping_before = 'typing' in sys.modules\n"
+            "from ocplan.entry import main\n"
             "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    code = e.code\n"
-            "print(code, 'click' in sys.modules)")
+            "print(code, 'click' in sys.modules, typing_before or 'typing' not in sys.modules)")
     out = _run(code, "solve", "p.pddl", "--quiet", tmp_path=tmp_path)
-    assert out.stdout.splitlines() == ["(a)", "; cost = 1 (unit cost)", "0 False"], out.stderr
+    assert out.stdout.splitlines() == ["(a)", "; cost = 1 (unit cost)", "0 False True"], out.stderr
     # A mistake goes to click, for its message.
     out = _run(code, "solve", "p.pddl", "--weight", "0.5", tmp_path=tmp_path)
-    assert out.stdout.splitlines()[-1] == f"{exitcodes.INPUT_ERROR} True"
+    assert out.stdout.splitlines()[-1].split()[:2] == [str(exitcodes.INPUT_ERROR), "True"]
     assert "--weight must be at least 1" in out.stderr
 
 

@@ -9,8 +9,6 @@ tree parsed from a file equals the same tree built in code or re-parsed after
 """
 from __future__ import annotations
 
-from typing import Union
-
 from ocplan.errors import Span
 from ocplan.records import Record, field
 
@@ -37,7 +35,7 @@ class Constant(Record):
         return self.name
 
 
-Term = Union[Variable, Constant]
+Term = Variable | Constant
 
 
 class Atom(Record):
@@ -67,8 +65,8 @@ class And(Record):
         return "(and " + " ".join(map(str, self.parts)) + ")"
 
 
-Condition = Union[Atom, Not, And]
-Literal = Union[Atom, Not]
+Condition = Atom | Not | And
+Literal = Atom | Not
 
 
 def literals(condition: Condition) -> tuple[Literal, ...]:

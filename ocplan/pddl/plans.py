@@ -23,7 +23,10 @@ from __future__ import annotations
 
 import os
 import re
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
+    from typing import Any
 
 from ocplan.errors import InputError, PlanFormatError, Span
 from ocplan.files import read_text

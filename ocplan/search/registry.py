@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
+    from typing import Any
 
 from ocplan.errors import InputError
 from ocplan.search.budget import Budget, ProgressCallback

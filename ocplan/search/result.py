@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import enum
-from typing import Any
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
+    from typing import Any
 
 from ocplan.records import MutableRecord, Record
 

@@ -30,7 +30,7 @@ static facts compiled away:
 from __future__ import annotations
 
 import time
-from typing import Iterable
+from collections.abc import Iterable
 
 from ocplan.errors import PDDLSemanticError
 from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals

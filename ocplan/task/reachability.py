@@ -35,7 +35,7 @@ syntax.
 from __future__ import annotations
 
 from operator import itemgetter
-from typing import Callable, Iterable
+from collections.abc import Callable, Iterable
 
 from ocplan.records import Record
 

@@ -6,7 +6,9 @@ tuples of fact ids are kept for heuristics, which walk facts one by one.
 """
 from __future__ import annotations
 
-from typing import Any
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
+    from typing import Any
 
 from ocplan.records import FrozenError, Record
 
