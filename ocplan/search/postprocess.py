@@ -79,9 +79,20 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     returns a cheaper valid plan, or ``ops`` itself (the same object)."""
     best = ops
     best_cost = _plan_cost(task, ops)
-    succ = indexed_applicable(task)  # no tree to compile for a few thousand states
+    applicable = indexed_applicable(task)  # no tree to compile for a few thousand states
+    keep = [~d for d in task.del_mask]
+    add = task.add_mask
+    known: dict[int, list[tuple[int, int]]] = {}  # state -> its (successor, operator) edges
+
+    def edges_of(u: int) -> list[tuple[int, int]]:
+        """Kept across depths: the plans of successive depths share most states."""
+        out = known.get(u)
+        if out is None:
+            out = known[u] = [((u & keep[o]) | add[o], o) for o in applicable(u)]
+        return out
+
     for depth in range(1, MAX_DEPTH + 1):
-        path, complete = _neighbourhood_shortest(task, succ, best, depth, max_nodes,
+        path, complete = _neighbourhood_shortest(task, edges_of, best, depth, max_nodes,
                                                  best_cost)
         if path is not None and _plan_cost(task, path) < best_cost:
             best, best_cost = path, _plan_cost(task, path)
@@ -92,11 +103,11 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     return best
 
 
-def _neighbourhood_shortest(task: GroundTask, succ, ops: list[int], depth: int, max_nodes: int,
+def _neighbourhood_shortest(task: GroundTask, edges_of, ops: list[int], depth: int, max_nodes: int,
                             bound: float = float("inf")) -> tuple[list[int] | None, bool]:
     """Cheapest path from init to a goal inside the states within ``depth``
     steps of the plan's states, if one costs less than ``bound``; and whether
-    the layers were built in full."""
+    the layers were built in full.  ``edges_of(state)``: its (successor, operator) pairs."""
     keep = [~d for d in task.del_mask]
     add, cost = task.add_mask, task.cost
     s = task.init
@@ -107,13 +118,11 @@ def _neighbourhood_shortest(task: GroundTask, succ, ops: list[int], depth: int, 
         if s not in nodes:
             nodes.add(s)
             frontier.append(s)
-    edges: dict[int, list[tuple[int, int]]] = {}
     complete = True
     for _ in range(depth):
         layer = []
         for u in frontier:
-            out = edges[u] = [((u & keep[o]) | add[o], o) for o in succ(u)]
-            for t, _o in out:
+            for t, _o in edges_of(u):
                 if t not in nodes:
                     if len(nodes) >= max_nodes:
                         complete = False
@@ -139,10 +148,7 @@ def _neighbourhood_shortest(task: GroundTask, succ, ops: list[int], depth: int, 
                 path.append(o)
             path.reverse()
             return path, complete
-        out = edges.get(u)
-        if out is None:
-            out = edges[u] = [((u & keep[o]) | add[o], o) for o in succ(u)]
-        for t, o in out:
+        for t, o in edges_of(u):
             if t in nodes:
                 nd = d + cost[o]
                 if nd < bound and nd < dist.get(t, nd + 1):
