@@ -832,9 +832,25 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
                 # precondition holds in R(k-1), so the sum stops at the first
                 # layer holding them all, or once it cannot beat the best.
                 if ach is not None:  # in rank order: the first of least difficulty
-                    best_d = 1 << 30
+                    # The first applicable achiever wins unless a later one is
+                    # less difficult; its difficulty is computed only when a
+                    # second one turns up (most subgoals have one).
+                    o = -1
+                    best_d = -1
                     for a, pm in ach:
                         if (below & pm) == pm:
+                            if o < 0:
+                                o, first_pm = a, pm
+                                continue
+                            if best_d < 0:
+                                best_d = 0
+                                for m in missing:
+                                    x = first_pm & m
+                                    if not x:
+                                        break
+                                    best_d += x.bit_count()
+                                if not best_d:
+                                    break
                             d = 0
                             for m in missing:
                                 x = pm & m
