@@ -272,3 +272,25 @@ def test_ff_difficulty_grouped_and_flat_achiever_scans_choose_the_same(seed, mon
     for s in range(1 << 9):
         if (s & gm) != gm:
             assert grouped(s) == flat(s)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_ff_difficulty_one_precondition_achievers_by_mask_choose_the_same(seed, monkeypatch):
+    """The mask test for one-precondition achievers is a speed-up only: the same
+    relaxed plans as testing each achiever in rank order."""
+    from ocplan.search.heuristics import relaxation
+
+    base = random_task(seed, n_facts=9, n_ops=60, neg=False)
+    # Without precondition-free operators (which turn the mask test off).
+    task = base.replace(operators=tuple(op for op in base.operators if op.pre))
+    gm = task.goal_mask
+    monkeypatch.setattr(relaxation, "SINGLES_AT_LEAST", 1 << 30)
+    each = HFFHeuristic(task, "difficulty").plan_function
+    monkeypatch.setattr(relaxation, "SINGLES_AT_LEAST", 1)
+    by_mask = HFFHeuristic(task, "difficulty").plan_function
+    checked = 0
+    for s in range(1 << 9):
+        if (s & gm) != gm:
+            assert by_mask(s) == each(s)
+            checked += by_mask(s)[0] > 1
+    assert checked > 50  # states with real relaxed plans, not only dead ends

@@ -754,6 +754,7 @@ def _hff_mask_functions(task: GroundTask, rt: RelaxedTask):
 # more than it skips; zenotravel 25, oc 290).
 GROUP_ACHIEVERS_OVER = 12
 GROUP_SIZE_AT_LEAST = 4  # ... and only when a group holds this many on average
+SINGLES_AT_LEAST = 3  # one-precondition achievers per fact for their mask test
 
 
 def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
@@ -782,22 +783,36 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
     pre_mask = rt.pre_mask
     flat: list[tuple[tuple[int, int], ...] | None] = [None] * task.n_facts
     groups: list[tuple] = [()] * task.n_facts
+    # Achievers with one precondition ("move from X"), when a fact has several:
+    # the mask of their preconditions, and precondition -> the lowest such
+    # achiever.  The applicable ones are then ``R(k-1) & mask``, and the least
+    # difficult the precondition reached first: a few mask operations instead
+    # of a test per achiever.  The others stay in ``flat``.
+    single_mask = [0] * task.n_facts
+    single_by_pre: list[dict[int, int] | None] = [None] * task.n_facts
     for fact, ops in enumerate(achievers):
-        if len(ops) <= GROUP_ACHIEVERS_OVER:
-            flat[fact] = tuple((o, pre_mask[o]) for o in ops)
-            continue
-        grouped: dict[int, list[int]] = {}
-        for o in ops:
-            key = 1 << key_pre[o] if key_pre[o] >= 0 else 0
-            grouped.setdefault(key, []).append(o)
-        if len(grouped) * GROUP_SIZE_AT_LEAST > len(ops):  # groups too small to pay
-            flat[fact] = tuple((o, pre_mask[o]) for o in ops)
-            continue
-        groups[fact] = tuple((key, tuple((o, pre_mask[o]) for o in ms))
-                             for key, ms in grouped.items())
+        if len(ops) > GROUP_ACHIEVERS_OVER:
+            grouped: dict[int, list[int]] = {}
+            for o in ops:
+                key = 1 << key_pre[o] if key_pre[o] >= 0 else 0
+                grouped.setdefault(key, []).append(o)
+            if len(grouped) * GROUP_SIZE_AT_LEAST <= len(ops):  # groups big enough to pay
+                groups[fact] = tuple((key, tuple((o, pre_mask[o]) for o in ms))
+                                     for key, ms in grouped.items())
+                continue
+        singles = [o for o in ops if rt.pre_count[o] == 1]
+        if len(singles) >= SINGLES_AT_LEAST and rt.pre_count[ops[0]]:
+            by_pre: dict[int, int] = {}
+            for o in singles:  # ascending ids: the first is the lowest
+                by_pre.setdefault(rt.pre[o][0], o)
+            single_by_pre[fact] = by_pre
+            single_mask[fact] = sum(1 << f for f in by_pre)
+            ops = [o for o in ops if rt.pre_count[o] != 1]
+        flat[fact] = tuple((o, pre_mask[o]) for o in ops)
 
     def hff_difficulty(state, build=layer_builder(task, rt), gm=task.goal_mask,
                        flat=flat, groups=groups, rank=rank, n_ops=n_ops,
+                       single_mask=single_mask, single_by_pre=single_by_pre,
                        pre_mask=pre_mask, not_add=[~m for m in task.add_mask], INF=INF):
         if (state & gm) == gm:
             return 0, [], []
@@ -837,6 +852,26 @@ def _hff_difficulty_functions(task: GroundTask, rt: RelaxedTask):
                     # second one turns up (most subgoals have one).
                     o = -1
                     best_d = -1
+                    sm = single_mask[g]
+                    if sm:
+                        cand = below & sm
+                        if cand:  # least difficult: the precondition reached first
+                            best_d = 0
+                            for layer in layers:
+                                x = cand & layer
+                                if x:
+                                    break
+                                best_d += 1
+                            by_pre = single_by_pre[g]
+                            o = by_pre[(x & -x).bit_length() - 1]
+                            x &= x - 1
+                            while x:  # several reached together: the lowest id
+                                a = by_pre[(x & -x).bit_length() - 1]
+                                if a < o:
+                                    o = a
+                                x &= x - 1
+                            if not best_d:
+                                ach = ()  # the rest rank higher: none can win
                     for a, pm in ach:
                         if (below & pm) == pm:
                             if o < 0:
