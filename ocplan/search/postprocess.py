@@ -80,20 +80,11 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     best = ops
     best_cost = _plan_cost(task, ops)
     applicable = indexed_applicable(task)  # no tree to compile for a few thousand states
-    keep = [~d for d in task.del_mask]
-    add = task.add_mask
-    known: dict[int, list[tuple[int, int]]] = {}  # state -> its (successor, operator) edges
-
-    def edges_of(u: int) -> list[tuple[int, int]]:
-        """Kept across depths: the plans of successive depths share most states."""
-        out = known.get(u)
-        if out is None:
-            out = known[u] = [((u & keep[o]) | add[o], o) for o in applicable(u)]
-        return out
-
+    known: dict[int, list[int]] = {}  # state -> its applicable operators, kept across
+    # depths: the plans of successive depths share most states
     for depth in range(1, MAX_DEPTH + 1):
-        path, complete = _neighbourhood_shortest(task, edges_of, best, depth, max_nodes,
-                                                 best_cost)
+        path, complete = _neighbourhood_shortest(task, applicable, known, best, depth,
+                                                 max_nodes, best_cost)
         if path is not None and _plan_cost(task, path) < best_cost:
             best, best_cost = path, _plan_cost(task, path)
         else:
@@ -103,13 +94,22 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     return best
 
 
-def _neighbourhood_shortest(task: GroundTask, edges_of, ops: list[int], depth: int, max_nodes: int,
-                            bound: float = float("inf")) -> tuple[list[int] | None, bool]:
+def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list[int],
+                            depth: int, max_nodes: int, bound: float = float("inf")
+                            ) -> tuple[list[int] | None, bool]:
     """Cheapest path from init to a goal inside the states within ``depth``
     steps of the plan's states, if one costs less than ``bound``; and whether
-    the layers were built in full.  ``edges_of(state)``: its (successor, operator) pairs."""
+    the layers were built in full.  ``known`` caches states' applicable
+    operators (successors are recomputed: cheaper than keeping them)."""
     keep = [~d for d in task.del_mask]
     add, cost = task.add_mask, task.cost
+
+    def ops_of(u: int) -> list[int]:
+        ops = known.get(u)
+        if ops is None:
+            ops = known[u] = applicable(u)
+        return ops
+
     s = task.init
     nodes = {s}
     frontier = [s]
@@ -122,7 +122,8 @@ def _neighbourhood_shortest(task: GroundTask, edges_of, ops: list[int], depth: i
     for _ in range(depth):
         layer = []
         for u in frontier:
-            for t, _o in edges_of(u):
+            for o in ops_of(u):
+                t = (u & keep[o]) | add[o]
                 if t not in nodes:
                     if len(nodes) >= max_nodes:
                         complete = False
@@ -130,8 +131,8 @@ def _neighbourhood_shortest(task: GroundTask, edges_of, ops: list[int], depth: i
                     nodes.add(t)
                     layer.append(t)
         frontier = layer
-    # Dijkstra over the graph (edges of the last layer computed on demand);
-    # ties broken by insertion order, so the result is deterministic.
+    # Dijkstra over the graph (the last layer's states expanded on demand); ties
+    # broken by insertion order, so the result is deterministic.
     gm, gn = task.goal_mask, task.goal_neg_mask
     dist = {task.init: 0}
     back: dict[int, tuple[int, int]] = {}
@@ -148,7 +149,8 @@ def _neighbourhood_shortest(task: GroundTask, edges_of, ops: list[int], depth: i
                 path.append(o)
             path.reverse()
             return path, complete
-        for t, o in edges_of(u):
+        for o in ops_of(u):
+            t = (u & keep[o]) | add[o]
             if t in nodes:
                 nd = d + cost[o]
                 if nd < bound and nd < dist.get(t, nd + 1):
