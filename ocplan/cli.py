@@ -1,7 +1,8 @@
 """The ``ocplan`` command.  Thin: each command parses its options, calls the
 Python API, prints the result and exits with a documented code
 (``ocplan.exitcodes``).  Sub-commands that need numpy or pybullet are imported
-only when they run, so ``ocplan solve`` starts fast."""
+only when they run.  The console script (``ocplan.entry``) runs a plain
+``ocplan solve`` without this module, and so without click."""
 from __future__ import annotations
 
 import importlib
