@@ -141,6 +141,7 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
     """Markdown summary and the headline lines (also printed to stdout).  With
     repeated runs, every table uses the run of median wall time
     (``median_runs``)."""
+    all_runs = rows
     rows = median_runs(rows)
     configs = list(dict.fromkeys(r["config"] for r in rows))
     by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
@@ -155,7 +156,7 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
         return float(r["wall_s"])
 
     md += ["", "## Per configuration", "",
-           "| config | runs | solved | valid plans | invalid | median wall s (solved) "
+           "| config | problems | solved | valid plans | invalid | median wall s (solved) "
            "| median wall s (all runs) | median plan length | median expansions | statuses |",
            "|---|---|---|---|---|---|---|---|---|---|"]
     for c in configs:
@@ -248,6 +249,8 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
                         val = float(line.split("= ")[1].split()[0])
                         met = ": MET" if val <= 0.1 else ": NOT MET"
                     head.append(line + target + met)
+                    if target and num == "ocplan-gbfs-hff":
+                        head += _per_run_ratios(all_runs, num, den)
         if slow:
             md += ["", "## Problems where pyperplan GBFS+hFF needs >= 1 s (wall seconds)", "",
                    "| problem | " + " | ".join(c for c in configs) + " |",
@@ -306,6 +309,28 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
                               f"{r['operators'] or '-'} | {r['instantiate_s'] or '-'} | "
                               f"{r['search_s'] or '-'} | {fd_cell} | {r['note'][:80]} |")
     return "\n".join(md) + "\n", head
+
+
+def _per_run_ratios(rows: list[dict], num: str, den: str) -> list[str]:
+    """With repeats: the headline ratio of each run k on its own (its own
+    problem set: where ``den``, pyperplan, needed >= 1 s in that run)."""
+    runs = sorted({int(r.get("run") or 1) for r in rows})
+    if len(runs) < 2:
+        return []
+    cells = []
+    for k in runs:
+        by = {(r["config"], r["domain"], r["problem"]): r for r in rows
+              if int(r.get("run") or 1) == k}
+        ratios = []
+        for (c, d, p), b in by.items():
+            a = by.get((num, d, p))
+            if c == den and a is not None and b["status"] == "solved" and float(b["wall_s"]) >= 1:
+                ratios.append(float(a["wall_s"]) / float(b["wall_s"]))
+        if ratios:
+            seed = next(iter(by.values())).get("hashseed") or "inherited"
+            cells.append(f"run {k} (PYTHONHASHSEED {seed}): {harness.median(ratios):.3f} "
+                         f"over {len(ratios)}")
+    return ["        each run alone: " + "; ".join(cells)] if cells else []
 
 
 def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int:
