@@ -7,7 +7,8 @@
 
 Searches: lazy_gbfs (default), gbfs, astar, wastar, bfs, ucs.
 Heuristics: blind, goalcount, hmax, hadd, hff, lmcut.
-Layout: successors.py (compiled decision tree), space.py (state registry, plans),
+Layout: successors.py (compiled decision tree), rent.py (when to compile a tree),
+space.py (state registry, plans),
 astar.py, gbfs.py, lazy.py, bfs.py (searches), budget.py (limits, progress),
 heuristics/ (one module per family), registry.py (names, properties, solve_task),
 portfolio.py (the default configuration: lazy GBFS + hFF in two phases),

@@ -96,55 +96,21 @@ class SuccessorGenerator:
 
     Calls are answered by the operator index (``indexed_applicable``) until the
     time spent there reaches about half the tree's compilation time; then the
-    decision tree is compiled and answers from there on.  ``compile_after=N``
-    instead compiles at the N-th call (``compile_after=0``: at once).
+    decision tree is compiled and answers from there on (``ocplan.search.rent``).
+    ``compile_after=N`` instead compiles after the N-th call (0: at once).
     """
 
     def __init__(self, task: GroundTask, compile_after: int | None = None) -> None:
+        from ocplan.search.rent import rent_or_buy
+
         self.task = task
         self.n_ops = len(task.operators)
         self.source: str | None = None
         self._tree: Callable[[int], list[int]] | None = None
-        if compile_after is not None and compile_after <= 0:
-            self._compile()
-            assert self._tree is not None
-            self._fn = self._tree
-            return
-        indexed = indexed_applicable(task)
-        holder: list = [None]
-        if compile_after is not None:
-            calls = [0]
-
-            def counted(state, holder=holder, calls=calls, indexed=indexed,
-                        limit=compile_after):
-                tree = holder[0]
-                if tree is not None:
-                    return tree(state)
-                calls[0] += 1
-                if calls[0] >= limit:
-                    holder[0] = self._compile()
-                return indexed(state)
-
-            self._fn = counted
-            return
-        from time import perf_counter
-
+        indexed = None if compile_after == 0 else indexed_applicable(task)
         literals = sum(len(op.pre) + len(op.pre_neg) for op in task.operators)
-        rent = [literals * TREE_SECONDS_PER_LITERAL]  # index time left before compiling
-
-        def applicable(state, holder=holder, indexed=indexed, rent=rent,
-                       perf_counter=perf_counter):
-            tree = holder[0]
-            if tree is not None:
-                return tree(state)
-            t = perf_counter()
-            ops = indexed(state)
-            rent[0] -= perf_counter() - t
-            if rent[0] <= 0:
-                holder[0] = self._compile()
-            return ops
-
-        self._fn = applicable
+        self._fn = rent_or_buy(indexed, self._compile, literals * TREE_SECONDS_PER_LITERAL,
+                               after_calls=compile_after)
 
     def _compile(self) -> Callable[[int], list[int]]:
         task = self.task

@@ -30,8 +30,15 @@ from ocplan.task.strips import GroundTask
 BUCKET_MAX_COST = 100
 BUCKET_LIMIT = 1024
 COUNT_BITS = 8  # preconditions per operator < 256 in the packed counters
-STEP_COMPILE_AFTER = 2048  # relaxed-step calls answered by the index before compiling
-# (oc paper-16: the index costs 1.3x the tree per call, the tree 0.66 s to compile)
+# The compiled tree costs 2-8 us per precondition literal to build (oc
+# paper-16, 102k literals: 0.4-0.8 s; grid p02, 12k: 0.08 s; satellite p06,
+# 2.6k: 0.008 s; miconic p04, 0.8k: 0.002 s); per operator it varies more.
+TREE_SECONDS_PER_LITERAL = 4e-6
+# The pending lists run until they have cost this many times the tree's
+# estimated compilation: the tree saves only part of their time per state, so
+# it pays off only if enough states follow.
+TREE_RENT_FACTOR = 2.0
+CALIBRATION_STATES = 16  # states layered both ways before the tree is kept or dropped
 
 
 class RelaxedTask:
@@ -471,11 +478,16 @@ def _extract(goals, sup, pre, costs):
     return h, plan
 
 
-def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
-                          compile_after: int = STEP_COMPILE_AFTER):
+def relaxed_step_function(task: GroundTask, rt: RelaxedTask, compile_after: int | None = None):
     """``step(R)``: the union of the add effects of all operators whose positive
     preconditions hold in the fact set ``R`` (a bitmask), as one compiled
-    decision tree whose leaves OR precomputed constants."""
+    decision tree whose leaves OR precomputed constants.
+
+    As the successor generator: an operator index (each operator filed under
+    its key precondition) answers until it has cost the tree's estimated
+    compilation (``ocplan.search.rent``); ``compile_after=N``: compile after
+    the N-th call instead (0: at once)."""
+    from ocplan.search.rent import rent_or_buy
     from ocplan.search.successors import compile_tree
 
     add_mask = task.add_mask
@@ -494,9 +506,8 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
     def compiled():
         return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
 
-    # As the successor generator: answer from an operator index (each operator
-    # filed under its precondition needed by the fewest operators) until the
-    # tree pays for its compilation.
+    if compile_after == 0:
+        return compiled()
     filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
     free = 0
     for o, key in enumerate(task.key_preconditions()):
@@ -506,17 +517,8 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
             filed[key].append((pre_mask[o], add_mask[o]))
         else:
             free |= add_mask[o]
-    holder: list = [None]
-    calls = [0]
 
-    def relaxed_adds(state, holder=holder, calls=calls, filed=filed, free=free,
-                     decode=rt.decode, limit=compile_after):
-        tree = holder[0]
-        if tree is not None:
-            return tree(state)
-        calls[0] += 1
-        if calls[0] >= limit:
-            holder[0] = compiled()
+    def indexed(state, filed=filed, free=free, decode=rt.decode):
         a = free
         for f in decode(state):
             for pm, am in filed[f]:
@@ -524,7 +526,8 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask,
                     a |= am
         return a
 
-    return relaxed_adds
+    return rent_or_buy(indexed, compiled, sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL,
+                       after_calls=compile_after)
 
 
 def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
@@ -577,93 +580,43 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     return layers
 
 
-# The compiled tree costs 2-8 us per precondition literal to build (oc
-# paper-16, 102k literals: 0.4-0.8 s; grid p02, 12k: 0.08 s; satellite p06,
-# 2.6k: 0.008 s; miconic p04, 0.8k: 0.002 s); per operator it varies more.
-TREE_SECONDS_PER_LITERAL = 4e-6
-# The pending lists run until they have cost this many times the tree's
-# estimated compilation: the tree saves only part of their time per state, so
-# it pays off only if enough states follow.
-TREE_RENT_FACTOR = 2.0
-CALIBRATION_STATES = 16  # states layered both ways before the tree is kept or dropped
-
-
 def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = None):
     """``layers(state)``: the relaxed layers (as ``relaxed_layers_function``),
     by whichever of the pending lists and the compiled relaxed step is faster
     on this task (the same layers either way; only the speed differs).
 
     The pending lists need no set-up, the tree must be compiled first.  So
-    (as in ski rental): pending lists until the time spent in them reaches
-    ``TREE_RENT_FACTOR`` times the tree's estimated compilation time, then the
-    tree is compiled and timed against the pending lists on the next
+    (``ocplan.search.rent``): pending lists until the time spent in them
+    reaches ``TREE_RENT_FACTOR`` times the tree's estimated compilation time,
+    then the tree is compiled and timed against the pending lists on the next
     ``CALIBRATION_STATES`` states; the faster one is kept.  The tree is
     1.5-15x faster per state on most tasks (satellite, miconic, oc paper-16),
     the pending lists 1.4x on some (logistics, grid).
 
-    ``switch_after=N`` (for tests): the tree from the N-th call on, no timing."""
-    pending_lists = relaxed_layers_function(task, rt)
+    ``switch_after=N`` (for tests): the tree after the N-th call, no timing."""
+    from ocplan.search.rent import rent_or_buy
+
     gm = task.goal_mask
-    holder: list = [None]  # the compiled relaxed step, once built
 
-    def by_tree(state, holder=holder, gm=gm):
-        step = holder[0]
-        if step is None:
-            step = holder[0] = relaxed_step_function(task, rt, compile_after=1)
-        out = [state]
-        r = state
-        while (r & gm) != gm:
-            n = r | step(r)
-            if n == r:
-                return None
-            out.append(n)
-            r = n
-        return out
+    def tree_layers():
+        step = relaxed_step_function(task, rt, compile_after=0)
 
-    if switch_after is not None:
-        calls = [0]
-
-        def counted(state, limit=switch_after, calls=calls):
-            if calls[0] < limit:
-                calls[0] += 1
-                return pending_lists(state)
-            return by_tree(state)
-
-        return counted
-
-    from time import perf_counter
-
-    # mode 0: pending lists, timed; 1: calibrating; 2: tree; 3: pending lists for good
-    mode = [0]
-    spent = [0.0, 0.0]  # seconds in the pending lists, in the tree (while calibrating)
-    rent = sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL * TREE_RENT_FACTOR
-    calibrated = [0]
-
-    def layers(state, mode=mode, by_tree=by_tree, pending_lists=pending_lists):
-        m = mode[0]
-        if m == 2:
-            return by_tree(state)
-        if m == 3:
-            return pending_lists(state)
-        t0 = perf_counter()
-        out = pending_lists(state)
-        t1 = perf_counter()
-        if m == 0:
-            spent[0] += t1 - t0
-            if spent[0] >= rent:
-                by_tree(state)  # compiles
-                mode[0] = 1
-                spent[0] = 0.0
+        def by_tree(state, step=step, gm=gm):
+            out = [state]
+            r = state
+            while (r & gm) != gm:
+                n = r | step(r)
+                if n == r:
+                    return None
+                out.append(n)
+                r = n
             return out
-        by_tree(state)
-        spent[0] += t1 - t0
-        spent[1] += perf_counter() - t1
-        calibrated[0] += 1
-        if calibrated[0] >= CALIBRATION_STATES:
-            mode[0] = 2 if spent[1] < spent[0] else 3
-        return out
 
-    return layers
+        return by_tree
+
+    rent = sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL * TREE_RENT_FACTOR
+    return rent_or_buy(relaxed_layers_function(task, rt), tree_layers, rent,
+                       calibrate=CALIBRATION_STATES, after_calls=switch_after)
 
 
 def _hmax_mask_function(task: GroundTask, rt: RelaxedTask):

@@ -1,0 +1,76 @@
+"""Rent or buy (ski rental) for the compiled decision trees.
+
+A compiled tree (applicable operators, relaxed steps) answers faster than an
+operator index, but costs milliseconds to a second to build, which pays off
+only when enough calls follow; most searches end after a few hundred.  So
+``rent_or_buy`` answers with the cheap function and times it until the time
+spent there reaches the rent (about the fast function's estimated build
+time), then builds the fast one.  Both give the same answers, only the speed
+differs, so timing decides nothing but speed: results never depend on it.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from time import perf_counter
+
+
+def rent_or_buy(cheap: Callable, buy: Callable[[], Callable], rent: float,
+                calibrate: int = 0, after_calls: int | None = None) -> Callable:
+    """A function ``x -> cheap(x)`` that switches to ``buy()``'s function.
+
+    - ``rent``: seconds spent in ``cheap`` before ``buy()`` is called;
+    - ``calibrate=N``: the fast function is not always faster, so after
+      buying, the next N calls run both, timed, and the faster one is kept;
+    - ``after_calls=N`` (tests, fixed rules): no timing, buy after the N-th
+      call; 0 buys at once and returns the fast function itself.
+    """
+    chosen: list = [None]  # the function answering from now on, once decided
+    if after_calls is not None:
+        if after_calls <= 0:
+            return buy()
+        calls = [0]
+
+        def counted(x, chosen=chosen, calls=calls, cheap=cheap):
+            f = chosen[0]
+            if f is not None:
+                return f(x)
+            calls[0] += 1
+            if calls[0] >= after_calls:
+                chosen[0] = buy()
+            return cheap(x)
+
+        return counted
+
+    spent = [0.0]
+
+    def decide(fast: Callable) -> Callable:
+        if not calibrate:
+            return fast
+        times = [0.0, 0.0, 0]  # seconds in cheap, seconds in fast, calls
+
+        def calibrating(x):
+            t0 = perf_counter()
+            out = cheap(x)
+            t1 = perf_counter()
+            fast(x)
+            times[0] += t1 - t0
+            times[1] += perf_counter() - t1
+            times[2] += 1
+            if times[2] >= calibrate:
+                chosen[0] = fast if times[1] < times[0] else cheap
+            return out
+
+        return calibrating
+
+    def timed(x, chosen=chosen, spent=spent, cheap=cheap, perf_counter=perf_counter):
+        f = chosen[0]
+        if f is not None:
+            return f(x)
+        t = perf_counter()
+        out = cheap(x)
+        spent[0] += perf_counter() - t
+        if spent[0] >= rent:
+            chosen[0] = decide(buy())
+        return out
+
+    return timed
