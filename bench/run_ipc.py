@@ -267,7 +267,7 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
         if num in configs and den in configs:
             both = [(d, p) for d, p in problems
                     if solved(by.get((num, d, p))) and solved(by.get((den, d, p)))]
-            line = ratio_block(num, den, both, f"    all problems both solve")
+            line = ratio_block(num, den, both, "    all problems both solve")
             if line:
                 head.append(line)
 
@@ -485,7 +485,7 @@ def main(argv: list[str] | None = None) -> int:
               f"- problems: {len(problems)} of {n_total}; configurations: "
               + ", ".join(f"`{c.name}` ({c.description})" for c in configs),
               f"- plan validation: {validators}",
-              f"- PYTHONHASHSEED: " + (args.hashseed if args.hashseed is not None else
+              "- PYTHONHASHSEED: " + (args.hashseed if args.hashseed is not None else
                                         "0, 1, ... per repeat" if args.repeat > 1 else
                                         "inherited"),
               f"- runs per configuration and problem: {args.repeat}"
