@@ -105,10 +105,10 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
     add, cost = task.add_mask, task.cost
 
     def ops_of(u: int) -> list[int]:
-        ops = known.get(u)
-        if ops is None:
-            ops = known[u] = applicable(u)
-        return ops
+        found = known.get(u)
+        if found is None:
+            found = known[u] = applicable(u)
+        return found
 
     s = task.init
     nodes = {s}
