@@ -137,6 +137,37 @@ def _f(x: float | None, digits: int = 2) -> str:
     return "-" if x is None else f"{x:.{digits}f}"
 
 
+def solved(r: dict | None) -> bool:
+    return r is not None and r["status"] == "solved"
+
+
+def wall(r: dict) -> float:
+    return float(r["wall_s"])
+
+
+def slow_for_pyperplan(by: dict, problems: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The problems pyperplan's GBFS+hFF solves and needs >= 1 s for (target (c))."""
+    return [(d, p) for d, p in problems
+            if solved(by.get(("pyperplan-gbfs-hff", d, p)))
+            and wall(by[("pyperplan-gbfs-hff", d, p)]) >= 1.0]
+
+
+def wall_ratios(by: dict, num: str, den: str,
+                subset: list[tuple[str, str]]) -> tuple[list[float], int]:
+    """Sorted wall(num) / wall(den) where den solved, and how many of those num
+    left unsolved (they count with their wall time, the limit)."""
+    ratios = []
+    unsolved = 0
+    for d, p in subset:
+        a, b = by.get((num, d, p)), by.get((den, d, p))
+        if a is None or b is None or not solved(b):
+            continue
+        if not solved(a):
+            unsolved += 1
+        ratios.append(wall(a) / wall(b))
+    return sorted(ratios), unsolved
+
+
 def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str, list[str]]:
     """Markdown summary and the headline lines (also printed to stdout).  With
     repeated runs, every table uses the run of median wall time
@@ -148,12 +179,6 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
     problems = sorted({(r["domain"], r["problem"]) for r in rows})
     domains = sorted({d for d, _ in problems})
     md = list(header)
-
-    def solved(r: dict | None) -> bool:
-        return r is not None and r["status"] == "solved"
-
-    def wall(r: dict) -> float:
-        return float(r["wall_s"])
 
     md += ["", "## Per configuration", "",
            "| config | problems | solved | valid plans | invalid | median wall s (solved) "
@@ -211,27 +236,16 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
         head.append(line)
 
     def ratio_block(num: str, den: str, subset: list[tuple[str, str]], label: str) -> str | None:
-        ratios = []
-        unsolved = 0
-        for d, p in subset:
-            a, b = by.get((num, d, p)), by.get((den, d, p))
-            if a is None or b is None or not solved(b):
-                continue
-            if not solved(a):
-                unsolved += 1
-            ratios.append(wall(a) / wall(b))  # an unsolved run counts with its (limit) time
+        ratios, unsolved = wall_ratios(by, num, den, subset)
         if not ratios:
             return None
-        ratios.sort()
         extra = f", {unsolved} of them unsolved by {num} (counted at their wall time)" \
             if unsolved else ""
         return (f"{label}: median {num} / {den} wall = {harness.median(ratios):.3f} "
                 f"over {len(ratios)} problems (min {ratios[0]:.3f}, max {ratios[-1]:.3f}{extra})")
 
     if "pyperplan-gbfs-hff" in configs:
-        slow = [(d, p) for d, p in problems
-                if solved(by.get(("pyperplan-gbfs-hff", d, p)))
-                and wall(by[("pyperplan-gbfs-hff", d, p)]) >= 1.0]
+        slow = slow_for_pyperplan(by, problems)
         head.append(f"(c) problems where pyperplan GBFS+hFF solves and needs >= 1 s: {len(slow)}")
         for num, den, label, target in [
                 ("ocplan-gbfs-hff", "pyperplan-gbfs-hff", "    ocplan GBFS+hFF vs pyperplan",
@@ -321,11 +335,8 @@ def _per_run_ratios(rows: list[dict], num: str, den: str) -> list[str]:
     for k in runs:
         by = {(r["config"], r["domain"], r["problem"]): r for r in rows
               if int(r.get("run") or 1) == k}
-        ratios = []
-        for (c, d, p), b in by.items():
-            a = by.get((num, d, p))
-            if c == den and a is not None and b["status"] == "solved" and float(b["wall_s"]) >= 1:
-                ratios.append(float(a["wall_s"]) / float(b["wall_s"]))
+        problems = sorted({(d, p) for _c, d, p in by})
+        ratios, _ = wall_ratios(by, num, den, slow_for_pyperplan(by, problems))
         if ratios:
             seed = next(iter(by.values())).get("hashseed") or "inherited"
             cells.append(f"run {k} (PYTHONHASHSEED {seed}): {harness.median(ratios):.3f} "

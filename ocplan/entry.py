@@ -33,14 +33,16 @@ _SOLVE_OPTIONS = {
     "--raw-plan": ("raw_plan", "flag"),
     "--quiet": ("quiet", "flag"), "-q": ("quiet", "flag"),
 }
+# Flags default to False, the rest to None, as in the click command.
+_DEFAULTS = {param: False if kind == "flag" else None for param, kind in _SOLVE_OPTIONS.values()}
 
 
 def read_solve_args(args: list[str]) -> dict | None:
     """The parameters of ``ocplan solve ARGS`` (as the click command receives
     them), or None when ARGS is anything but plain, valid solve options."""
-    from ocplan.solve_command import SOLVE_DEFAULTS, usage_problem
+    from ocplan.solve_command import usage_problem
 
-    params = dict(SOLVE_DEFAULTS)
+    params = dict(_DEFAULTS)
     problem = None
     seen = set()
     i = 0

@@ -14,13 +14,6 @@ import time
 from ocplan import exitcodes
 from ocplan.errors import InputError, OcplanError
 
-# The options of ``ocplan solve``, as the click command passes them.
-SOLVE_DEFAULTS = {
-    "domain": None, "search": None, "heuristic": None, "optimal": False, "weight": None,
-    "time_limit": None, "memory_limit": None, "plan_file": None, "as_json": False,
-    "do_validate": False, "physics": False, "raw_plan": False, "quiet": False,
-}
-
 _STATUS_EXIT = {
     "solved": exitcodes.SUCCESS,
     "solved-optimally": exitcodes.SUCCESS,

@@ -107,10 +107,9 @@ class SuccessorGenerator:
         self.n_ops = len(task.operators)
         self.source: str | None = None
         self._tree: Callable[[int], list[int]] | None = None
-        indexed = None if compile_after == 0 else indexed_applicable(task)
         literals = sum(len(op.pre) + len(op.pre_neg) for op in task.operators)
-        self._fn = rent_or_buy(indexed, self._compile, literals * TREE_SECONDS_PER_LITERAL,
-                               after_calls=compile_after)
+        self._fn = rent_or_buy(lambda: indexed_applicable(task), self._compile,
+                               literals * TREE_SECONDS_PER_LITERAL, after_calls=compile_after)
 
     def _compile(self) -> Callable[[int], list[int]]:
         task = self.task

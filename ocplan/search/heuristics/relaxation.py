@@ -506,27 +506,28 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask, compile_after: int 
     def compiled():
         return compile_tree("relaxed_adds", lits, task.n_facts, ["a = 0"], leaf, deep, "a")[1]
 
-    if compile_after == 0:
-        return compiled()
-    filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
-    free = 0
-    for o, key in enumerate(task.key_preconditions()):
-        if not add_mask[o]:
-            continue
-        if key >= 0:
-            filed[key].append((pre_mask[o], add_mask[o]))
-        else:
-            free |= add_mask[o]
+    def index():
+        filed: list[list[tuple[int, int]]] = [[] for _ in range(task.n_facts)]
+        free = 0
+        for o, key in enumerate(task.key_preconditions()):
+            if not add_mask[o]:
+                continue
+            if key >= 0:
+                filed[key].append((pre_mask[o], add_mask[o]))
+            else:
+                free |= add_mask[o]
 
-    def indexed(state, filed=filed, free=free, decode=rt.decode):
-        a = free
-        for f in decode(state):
-            for pm, am in filed[f]:
-                if (state & pm) == pm:
-                    a |= am
-        return a
+        def indexed(state, filed=filed, free=free, decode=rt.decode):
+            a = free
+            for f in decode(state):
+                for pm, am in filed[f]:
+                    if (state & pm) == pm:
+                        a |= am
+            return a
 
-    return rent_or_buy(indexed, compiled, sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL,
+        return indexed
+
+    return rent_or_buy(index, compiled, sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL,
                        after_calls=compile_after)
 
 
@@ -615,7 +616,7 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, switch_after: int | None = 
         return by_tree
 
     rent = sum(rt.pre_count) * TREE_SECONDS_PER_LITERAL * TREE_RENT_FACTOR
-    return rent_or_buy(relaxed_layers_function(task, rt), tree_layers, rent,
+    return rent_or_buy(lambda: relaxed_layers_function(task, rt), tree_layers, rent,
                        calibrate=CALIBRATION_STATES, after_calls=switch_after)
 
 
