@@ -19,7 +19,7 @@ from ocplan.task.instantiate import instantiate
 from ocplan.validate.symbolic import validate_symbolic
 
 ROOT = Path(__file__).resolve().parents[2]
-IPC = Path("/work/shared/benchmarks/ipc")
+IPC = ROOT / "tests" / "data" / "ipc"  # tests/data/README.md
 
 
 def problem(path: str):
@@ -27,7 +27,7 @@ def problem(path: str):
     if not p.is_absolute():
         p = ROOT / p if (ROOT / p).exists() else IPC / p
     if not p.exists():
-        pytest.skip(f"{p} not available")
+        pytest.fail(f"test data missing: {p} (see tests/data/README.md)", pytrace=False)
     dom, prob, _, _ = load(None, p)
     return dom, prob
 

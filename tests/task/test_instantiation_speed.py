@@ -62,8 +62,6 @@ def test_oc_like_whole_process_under_one_second(tmp_path):
 def test_paper_domains_whole_process_under_one_second(encoding):
     domain_file = ROOT / "domains" / encoding / "domain.pddl"
     problem_file = ROOT / "domains" / encoding / "paper-16.pddl"
-    if not problem_file.exists():
-        pytest.skip(f"{problem_file} not written yet")
     counts, cpu, wall = whole_process(domain_file, problem_file)
     assert int(counts[1]) > 1000
     assert cpu < 1.0, f"{cpu:.2f} s CPU ({wall:.2f} s wall)"

@@ -194,8 +194,6 @@ def test_ipc_groups_proved_on_schemas_pass_the_ground_check(ipc_dir, name):
 def test_typed_paper_domain_is_proved_on_the_schemas():
     from ocplan.pddl import parse_domain_file, parse_problem_file
 
-    if not (ROOT / "domains" / "oc" / "paper-16.pddl").exists():
-        pytest.skip("domains/oc not written yet")
     dom = parse_domain_file(ROOT / "domains" / "oc" / "domain.pddl")
     prob = parse_problem_file(ROOT / "domains" / "oc" / "paper-16.pddl", dom)
     proven, alive = lifted_vs_ground(dom, prob)

@@ -1,4 +1,4 @@
-"""Instantiation of the 98 IPC problems in ../shared/benchmarks/ipc.
+"""Instantiation of the 98 IPC problems in tests/data/ipc.
 
 ipc_counts.csv pins ocplan's fact and operator counts (final; relaxed-reachable
 before the ground-level pruning of operators without effects or with mutex

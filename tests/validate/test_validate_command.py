@@ -118,10 +118,8 @@ def test_render_refuses_a_folder_with_other_files(tmp_path):
     assert (tmp_path / "r" / "notes.txt").read_text() == "mine"
 
 
-def test_physics_without_mapping_is_input_error(tmp_path):
-    ipc = Path("/work/shared/benchmarks/ipc/blocks")
-    if not ipc.is_dir():
-        pytest.skip("IPC benchmarks not found")
+def test_physics_without_mapping_is_input_error(tmp_path, ipc_dir):
+    ipc = ipc_dir / "blocks"
     shutil.copy(ipc / "domain.pddl", tmp_path / "domain.pddl")
     shutil.copy(ipc / "p01.pddl", tmp_path / "p01.pddl")
     (tmp_path / "p01.plan").write_text("(pick-up b)\n(stack b a)\n(pick-up c)\n(stack c b)\n"
