@@ -45,14 +45,17 @@ def test_syntax_error_has_position(tmp_path):
     assert proc.stderr.startswith(f"{d}:1:1: error: unbalanced parentheses")
 
 
-def test_unsupported_requirement_exit_code(tmp_path):
+def test_unsupported_construct_exit_code(tmp_path):
+    # Requirements are declarations: :fluents alone is fine, a changing fluent is not.
     d = tmp_path / "domain.pddl"
-    d.write_text("(define (domain d) (:requirements :strips :fluents) (:predicates (p)))")
+    d.write_text("(define (domain d) (:requirements :strips :fluents) (:predicates (p))\n"
+                 " (:functions (fuel)) (:action a :effect (and (p) (decrease (fuel) 1))))")
     p = tmp_path / "p.pddl"
-    p.write_text("(define (problem p) (:domain d) (:init (p)) (:goal (p)))")
+    p.write_text("(define (problem p) (:domain d) (:init) (:goal (p)))")
     proc = run("solve", str(p))
     assert proc.returncode == exitcodes.UNSUPPORTED
-    assert f"{d}:1:43: error: requirement :fluents is not supported" in proc.stderr
+    assert f"{d}:2:50: error: in action 'a', :effect: (decrease ...) changes a numeric fluent" \
+        in proc.stderr
 
 
 @pytest.mark.parametrize("args", [

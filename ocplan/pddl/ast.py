@@ -50,11 +50,23 @@ class Atom(Record):
 
 
 class Not(Record):
+    """``(not (pred ...))``: a negated atom (a literal)."""
+
     atom: Atom
     span: Span | None = _SPAN
 
     def __str__(self) -> str:
         return f"(not {self.atom})"
+
+
+class Negation(Record):
+    """``(not FORMULA)`` over a compound formula (``Not`` negates an atom)."""
+
+    body: "Condition"
+    span: Span | None = _SPAN
+
+    def __str__(self) -> str:
+        return f"(not {self.body})"
 
 
 class And(Record):
@@ -65,18 +77,75 @@ class And(Record):
         return "(and " + " ".join(map(str, self.parts)) + ")"
 
 
-Condition = Atom | Not | And
+class Or(Record):
+    parts: tuple["Condition", ...] = ()
+    span: Span | None = _SPAN
+
+    def __str__(self) -> str:
+        return "(or " + " ".join(map(str, self.parts)) + ")"
+
+
+class Imply(Record):
+    antecedent: "Condition"
+    consequent: "Condition"
+    span: Span | None = _SPAN
+
+    def __str__(self) -> str:
+        return f"(imply {self.antecedent} {self.consequent})"
+
+
+class Exists(Record):
+    """``(exists (?x - t ...) BODY)``; ``params`` are the bound variables."""
+
+    params: tuple["Parameter", ...]
+    body: "Condition"
+    span: Span | None = _SPAN
+
+    def __str__(self) -> str:
+        return f"(exists ({_typed_vars(self.params)}) {self.body})"
+
+
+class ForAll(Record):
+    """``(forall (?x - t ...) BODY)``."""
+
+    params: tuple["Parameter", ...]
+    body: "Condition"
+    span: Span | None = _SPAN
+
+    def __str__(self) -> str:
+        return f"(forall ({_typed_vars(self.params)}) {self.body})"
+
+
+Condition = Atom | Not | Negation | And | Or | Imply | Exists | ForAll
 Literal = Atom | Not
 
 
+def _typed_vars(params) -> str:
+    return " ".join(f"?{p.name} - {p.types[0]}" if len(p.types) == 1
+                    else f"?{p.name} - (either {' '.join(p.types)})" for p in params)
+
+
 def literals(condition: Condition) -> tuple[Literal, ...]:
-    """The literals of a conjunction, flattened, in source order."""
+    """The literals of a conjunction, flattened, in source order.  Only for a
+    conjunction of literals (see ``is_conjunction``)."""
     if isinstance(condition, And):
         out: list[Literal] = []
         for part in condition.parts:
             out.extend(literals(part))
         return tuple(out)
     return (condition,)
+
+
+def is_conjunction(condition: Condition) -> bool:
+    """Is ``condition`` a (nested) conjunction of literals, i.e. STRIPS?"""
+    stack = [condition]
+    while stack:
+        c = stack.pop()
+        if isinstance(c, And):
+            stack.extend(c.parts)
+        elif not isinstance(c, (Atom, Not)):
+            return False
+    return True
 
 
 class Parameter(Record):
@@ -100,9 +169,25 @@ class PredicateDef(Record):
     span: Span | None = _SPAN
 
 
+class ConditionalEffect(Record):
+    """``(forall (?v ...) (when CONDITION (and LITERAL ...)))``, nesting flattened:
+    for every binding of ``params`` under which ``condition`` holds in the state
+    before the step, the atoms are added and deleted.  A universal effect
+    without ``when`` has the condition ``(and)``."""
+
+    params: tuple[Parameter, ...]
+    condition: Condition
+    add: tuple[Atom, ...]
+    delete: tuple[Atom, ...]
+    span: Span | None = _SPAN
+
+
 class Schema(Record):
-    """A lifted action.  ``add``/``delete`` are flat lists of atoms; ``cost`` is the
-    constant of ``(increase (total-cost) N)``, 1 when the domain has no costs."""
+    """A lifted action.  ``add``/``delete`` are the flat lists of unconditional
+    atoms; ``effects`` the conditional and universal ones.  ``cost`` is the
+    constant of ``(increase (total-cost) N)``, 1 when the domain has no costs;
+    with ``(increase (total-cost) (f ?x ...))`` it is 0 and ``cost_function``
+    is the term ``(f ?x ...)``, whose value the problem's init gives."""
 
     name: str
     params: tuple[Parameter, ...]
@@ -110,6 +195,26 @@ class Schema(Record):
     add: tuple[Atom, ...]
     delete: tuple[Atom, ...]
     cost: int = 1
+    effects: tuple[ConditionalEffect, ...] = ()
+    cost_function: Atom | None = None
+    span: Span | None = _SPAN
+
+
+class Axiom(Record):
+    """``(:derived (predicate ?x - t ...) BODY)``: the atom holds in a state
+    exactly when it follows from the rules of its predicate (stratified)."""
+
+    predicate: str
+    params: tuple[Parameter, ...]
+    body: Condition
+    span: Span | None = _SPAN
+
+
+class FunctionValue(Record):
+    """``(= (f a b) 3)`` in a problem's init: the value of a static numeric term."""
+
+    term: Atom
+    value: int
     span: Span | None = _SPAN
 
 
@@ -121,13 +226,22 @@ class Domain(Record):
     predicates: tuple[PredicateDef, ...] = ()
     schemas: tuple[Schema, ...] = ()
     uses_costs: bool = False  # declares the (total-cost) function
+    functions: tuple[PredicateDef, ...] = ()  # numeric functions besides total-cost
+    axioms: tuple[Axiom, ...] = ()
     span: Span | None = _SPAN
+    warnings: tuple[str, ...] = field(default=(), compare=False, repr=False)
 
     def schema(self, name: str) -> Schema | None:
         for s in self.schemas:
             if s.name == name:
                 return s
         return None
+
+    def is_strips(self) -> bool:
+        """No construct beyond STRIPS with negation and equality: the fast path."""
+        return not self.axioms and all(
+            not s.effects and s.cost_function is None and is_conjunction(s.pre)
+            for s in self.schemas)
 
     def predicate(self, name: str) -> PredicateDef | None:
         for p in self.predicates:
@@ -163,4 +277,6 @@ class Problem(Record):
     goal: Condition = And(())
     metric: str | None = None  # "minimize (total-cost)" or None
     requirements: tuple[str, ...] = ()
+    functions: tuple[FunctionValue, ...] = ()  # static numeric values of the init
     span: Span | None = _SPAN
+    warnings: tuple[str, ...] = field(default=(), compare=False, repr=False)

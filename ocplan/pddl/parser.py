@@ -1,9 +1,13 @@
 """s-expressions -> AST, with the semantic checks a user needs to hear about.
 
-Supported fragment: :strips, :typing, :constants, :negative-preconditions,
-:equality and :action-costs (``(increase (total-cost) N)`` with a constant N,
-``(:metric minimize (total-cost))``).  Anything else is refused with an
-``UnsupportedFeature`` naming the construct and where it is.  Every error
+Supported: STRIPS with typing (``either`` too), constants, negation and
+equality; ADL conditions (``and or not imply exists forall``) in
+preconditions, goals, effect conditions and ``:derived`` rules; conditional
+and universal effects; action costs, constant or a static numeric function
+(``(increase (total-cost) (road-length ?a ?b))``).  Requirements are
+declarations: a construct ocplan does not support (numeric fluents that
+change, durative actions, preferences ...) is refused where it is used, with
+an ``UnsupportedFeature`` naming it and where it is.  Every error
 message starts with ``FILE:LINE:COL`` and says which section it was found in.
 """
 from __future__ import annotations
@@ -24,21 +28,20 @@ from ocplan.pddl.sexpr import SExpr, SList, Token, read
 
 SUPPORTED_REQUIREMENTS = frozenset({
     ":strips", ":typing", ":negative-preconditions", ":equality", ":action-costs",
-})
-KNOWN_REQUIREMENTS = SUPPORTED_REQUIREMENTS | frozenset({
     ":disjunctive-preconditions", ":existential-preconditions", ":universal-preconditions",
-    ":quantified-preconditions", ":conditional-effects", ":fluents", ":numeric-fluents",
-    ":object-fluents", ":adl", ":durative-actions", ":duration-inequalities",
-    ":continuous-effects", ":derived-predicates", ":timed-initial-literals",
-    ":preferences", ":constraints",
+    ":quantified-preconditions", ":conditional-effects", ":adl", ":derived-predicates",
 })
-_UNSUPPORTED_CONNECTIVES = {
-    "or": ":disjunctive-preconditions", "imply": ":disjunctive-preconditions",
-    "exists": ":existential-preconditions", "forall": ":universal-preconditions",
-    "when": ":conditional-effects",
-}
+# Requirements whose constructs ocplan refuses where a file uses them (the
+# declaration alone is fine: generators declare more than they use).
+KNOWN_REQUIREMENTS = SUPPORTED_REQUIREMENTS | frozenset({
+    ":fluents", ":numeric-fluents", ":object-fluents", ":durative-actions",
+    ":duration-inequalities", ":continuous-effects", ":timed-initial-literals",
+    ":preferences", ":constraints", ":probabilistic-effects", ":non-deterministic",
+    ":universal-effects", ":time", ":rewards",
+})
 _NUMERIC = frozenset({"<", ">", "<=", ">=", "increase", "decrease", "assign",
                       "scale-up", "scale-down"})
+_QUANTIFIERS = frozenset({"exists", "forall"})
 
 
 # --------------------------------------------------------------------------- helpers
@@ -134,19 +137,22 @@ def _one_definition(text: str, source: str) -> SList:
     return nodes[0]
 
 
-def _requirements(node: SList, context: str) -> tuple[str, ...]:
+def _requirements(node: SList, context: str, warnings: list[str]) -> tuple[str, ...]:
+    """The declared requirements.  They are declarations only: a construct is
+    refused where it is used, and an unknown keyword is a warning."""
     reqs = []
     for tok in node.items[1:]:
         if not isinstance(tok, Token) or not tok.text.startswith(":"):
             raise _syntax(f"{context}: expected a requirement such as :strips, got {_show(tok)}", tok)
         if tok.text not in KNOWN_REQUIREMENTS:
-            raise _syntax(f"{context}: unknown requirement {tok.text}", tok)
-        if tok.text not in SUPPORTED_REQUIREMENTS:
-            raise UnsupportedFeature(
-                f"requirement {tok.text} is not supported (ocplan supports "
-                f"{' '.join(sorted(SUPPORTED_REQUIREMENTS))})", tok.span)
+            warnings.append(f"{tok.span}: warning: {context}: unknown requirement "
+                            f"{_shorten(tok.text)} (ignored)")
         reqs.append(tok.text)
     return tuple(reqs)
+
+
+def _shorten(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 class _Scope:
@@ -213,6 +219,7 @@ class _Scope:
         return ast.Atom(pred, tuple(terms), node.span)
 
     def literal(self, node: SExpr, context: str) -> ast.Atom | ast.Not:
+        """``(pred ...)`` or ``(not (pred ...))``: an effect or an init fact."""
         head = _head(node)
         if head is None:
             raise _syntax(f"{context}: expected a literal such as (pred ...) or (not (pred ...)), "
@@ -226,21 +233,83 @@ class _Scope:
         return self.atom(node, context)
 
     def condition(self, node: SExpr, context: str) -> ast.Condition:
+        """Any goal description: and, or, not, imply, exists, forall, atoms, =."""
         if isinstance(node, SList) and not node.items:
             return ast.And((), node.span)
-        if _head(node) == "and":
+        head = _head(node)
+        if head is None:
+            raise _syntax(f"{context}: expected a condition such as (pred ...) or (and ...), "
+                          f"got {_show(node)}", node)
+        if head == "and":
             return ast.And(tuple(self.condition(p, context) for p in node.items[1:]), node.span)
-        return self.literal(node, context)
+        if head == "or":
+            return ast.Or(tuple(self.condition(p, context) for p in node.items[1:]), node.span)
+        if head == "not":
+            if len(node) != 2:
+                raise _syntax(f"{context}: (not ...) takes one condition", node)
+            inner = node[1]
+            if _head(inner) in _CONNECTIVES:
+                return ast.Negation(self.condition(inner, context), node.span)
+            return ast.Not(self.atom_condition(inner, context), node.span)
+        if head == "imply":
+            if len(node) != 3:
+                raise _syntax(f"{context}: (imply A B) takes two conditions", node)
+            return ast.Imply(self.condition(node[1], context), self.condition(node[2], context),
+                             node.span)
+        if head in _QUANTIFIERS:
+            inner, params = self.quantified(node, context)
+            body = inner.condition(node[2], context)
+            cls = ast.Exists if head == "exists" else ast.ForAll
+            return cls(params, body, node.span)
+        return self.atom_condition(node, context)
+
+    def atom_condition(self, node: SExpr, context: str) -> ast.Atom:
+        if not isinstance(node, SList) or not node.items or not isinstance(node.items[0], Token):
+            raise _syntax(f"{context}: expected a condition such as (pred ...), got {_show(node)}",
+                          node)
+        self._refuse(node, context)
+        return self.atom(node, context)
+
+    def quantified(self, node: SList, context: str) -> tuple["_Scope", tuple[ast.Parameter, ...]]:
+        """The scope inside ``(exists|forall (?x - t ...) BODY)`` and its variables."""
+        head = node.items[0].text
+        if len(node) != 3 or not isinstance(node[1], SList):
+            raise _syntax(f"{context}: expected ({head} (?x - type ...) BODY)", node)
+        params = _typed_list(node[1].items, f"{context}, ({head} ...)", True, node[1].span)
+        for p in params:
+            for t in p.types:
+                if not self.lenient and t not in self.supertypes:
+                    raise PDDLSemanticError(f"{context}, ({head} ...): undeclared type {t!r}",
+                                            p.span)
+        names = [p.name for p in params]
+        for p in params:
+            if names.count(p.name) > 1:
+                raise PDDLSemanticError(f"{context}, ({head} ...): ?{p.name} is declared twice",
+                                        p.span)
+        variables = dict(self.variables)
+        variables.update((p.name, p.types) for p in params)
+        inner = _Scope(self.predicates, self.objects, variables, self.supertypes, self.lenient)
+        return inner, tuple(params)
 
     def _refuse(self, node: SList, context: str) -> None:
         head = _head(node)
-        if head in _UNSUPPORTED_CONNECTIVES:
-            raise UnsupportedFeature(
-                f"{context}: ({head} ...) needs {_UNSUPPORTED_CONNECTIVES[head]}, "
-                f"which ocplan does not support", node.span)
         if head in _NUMERIC:
-            raise UnsupportedFeature(f"{context}: numeric expression ({head} ...) needs :fluents, "
-                                     f"which ocplan does not support", node.span)
+            raise UnsupportedFeature(f"{context}: numeric expression ({head} ...) needs "
+                                     f":numeric-fluents, which ocplan does not support "
+                                     f"(only action costs)", node.span)
+        if head in _UNSUPPORTED_HEADS and head not in self.predicates:
+            raise UnsupportedFeature(f"{context}: ({head} ...) is not supported "
+                                     f"({_UNSUPPORTED_HEADS[head]})", node.span)
+        if head in _CONNECTIVES or head == "when":
+            raise _syntax(f"{context}: ({head} ...) is not allowed here", node)
+
+
+_CONNECTIVES = frozenset({"and", "or", "not", "imply", "exists", "forall"})
+_UNSUPPORTED_HEADS = {
+    "preference": ":preferences", "probabilistic": "probabilistic effects",
+    "oneof": "non-deterministic effects", "at": "timed initial literals or durative actions",
+    "over": "durative actions",
+}
 
 
 # --------------------------------------------------------------------------- domain
@@ -251,19 +320,22 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
     name, span, sections = _sections(root, "domain", source)
     ctx = f"in domain {name!r}"
     requirements: tuple[str, ...] = ()
+    warnings: list[str] = []
     types: list[ast.TypeDef] = []
     constants: list[ast.Parameter] = []
     predicates: dict[str, ast.PredicateDef] = {}
     uses_costs = False
+    functions: dict[str, ast.PredicateDef] = {}
     action_nodes: list[SList] = []
+    derived_nodes: list[SList] = []
     seen: dict[str, SList] = {}
     for sec in sections:
         head = sec[0].text
-        if head != ":action" and head in seen:
+        if head not in (":action", ":derived") and head in seen:
             raise _syntax(f"{ctx}: section {head} appears twice", sec)
         seen[head] = sec
         if head == ":requirements":
-            requirements = _requirements(sec, f"{ctx}, :requirements")
+            requirements = _requirements(sec, f"{ctx}, :requirements", warnings)
         elif head == ":types":
             for p in _typed_list(sec.items[1:], f"{ctx}, :types", False, sec.span):
                 if len(p.types) != 1:
@@ -292,10 +364,12 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                 params = _typed_list(node.items[1:], f"{pctx}, ({pname} ...)", True, node.span)
                 predicates[pname] = ast.PredicateDef(pname, tuple(params), node.span)
         elif head == ":functions":
-            uses_costs = _functions(sec, f"{ctx}, :functions")
+            uses_costs, functions = _functions(sec, f"{ctx}, :functions")
         elif head == ":action":
             action_nodes.append(sec)
-        elif head in (":durative-action", ":derived", ":process", ":event", ":constraints"):
+        elif head == ":derived":
+            derived_nodes.append(sec)
+        elif head in (":durative-action", ":process", ":event", ":constraints"):
             raise UnsupportedFeature(f"{ctx}: {head} is not supported", sec.span)
         else:
             raise _syntax(f"{ctx}: unknown section {head}", sec)
@@ -318,8 +392,9 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                     raise PDDLSemanticError(f"{where}: undeclared type {t!r}", p.span)
 
     check_types(constants, f"{ctx}, :constants")
-    for pd in predicates.values():
-        check_types(pd.params, f"{ctx}, predicate {pd.name!r}")
+    for pd in (*predicates.values(), *functions.values()):
+        check_types(pd.params, f"{ctx}, {'function' if pd.name in functions else 'predicate'} "
+                               f"{pd.name!r}")
     objects: dict[str, tuple[str, ...]] = {}
     for c in constants:
         if c.name in objects and objects[c.name] != c.types:
@@ -327,16 +402,62 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                                     f"different types", c.span)
         objects[c.name] = c.types
 
+    axioms = [_derived(node, ctx, predicates, objects, supertypes, check_types)
+              for node in derived_nodes]
+    derived = {a.predicate for a in axioms}
     schemas: list[ast.Schema] = []
     for node in action_nodes:
-        schema = _action(node, ctx, predicates, objects, supertypes, uses_costs, check_types)
+        schema = _action(node, ctx, predicates, objects, supertypes, uses_costs, functions,
+                         check_types)
         if any(s.name == schema.name for s in schemas):
             raise PDDLSemanticError(f"{ctx}: action {schema.name!r} is defined twice", node.span)
+        for atom in _effect_atoms(schema):
+            if atom.predicate in derived:
+                raise PDDLSemanticError(f"{ctx}, action {schema.name!r}: derived predicate "
+                                        f"{atom.predicate!r} cannot be an effect", atom.span)
         schemas.append(schema)
 
     unique_constants = tuple({c.name: c for c in constants}.values())
     return ast.Domain(name, requirements, tuple(types), unique_constants,
-                      tuple(predicates.values()), tuple(schemas), uses_costs, span)
+                      tuple(predicates.values()), tuple(schemas), uses_costs,
+                      tuple(functions.values()), tuple(axioms), span, tuple(warnings))
+
+
+def _effect_atoms(schema: ast.Schema):
+    yield from schema.add
+    yield from schema.delete
+    for e in schema.effects:
+        yield from e.add
+        yield from e.delete
+
+
+def _derived(node: SList, ctx: str, predicates: dict, objects: dict, supertypes: dict,
+             check_types) -> ast.Axiom:
+    """``(:derived (pred ?x - t ...) BODY)``.  A derived predicate missing from
+    :predicates is declared by its rule's head."""
+    if len(node) != 3 or not isinstance(node[1], SList) or not node[1].items:
+        raise _syntax(f"{ctx}: expected (:derived (PREDICATE ?x ...) CONDITION)", node)
+    pname = _name(node[1][0], "a predicate name", f"{ctx}, :derived")
+    dctx = f"{ctx}, (:derived ({pname} ...))"
+    params = _typed_list(node[1].items[1:], dctx, True, node[1].span)
+    check_types(params, dctx)
+    names = [p.name for p in params]
+    for p in params:
+        if names.count(p.name) > 1:
+            raise PDDLSemanticError(f"{dctx}: ?{p.name} is declared twice", p.span)
+    decl = predicates.get(pname)
+    if decl is None:
+        predicates[pname] = ast.PredicateDef(pname, tuple(params), node[1].span)
+    elif len(decl.params) != len(params):
+        raise PDDLSemanticError(f"{dctx}: predicate {pname!r} takes {len(decl.params)} "
+                                f"argument(s), the rule's head has {len(params)}", node[1].span)
+    elif any(p.types == ("object",) for p in params):
+        # An untyped head takes the declared types (psr and others write it so).
+        params = [p.replace(types=d.types) if p.types == ("object",) else p
+                  for p, d in zip(params, decl.params)]
+    scope = _Scope(predicates, objects, {p.name: p.types for p in params}, supertypes)
+    body = scope.condition(node[2], dctx)
+    return ast.Axiom(pname, tuple(params), body, node.span)
 
 
 def _check_type_cycles(types: list[ast.TypeDef], ctx: str) -> None:
@@ -351,29 +472,35 @@ def _check_type_cycles(types: list[ast.TypeDef], ctx: str) -> None:
             cur = parent[cur].parent
 
 
-def _functions(sec: SList, ctx: str) -> bool:
+def _functions(sec: SList, ctx: str) -> tuple[bool, dict[str, ast.PredicateDef]]:
+    """(whether ``(total-cost)`` is declared, the other numeric functions)."""
     items = list(sec.items[1:])
     uses_costs = False
+    functions: dict[str, ast.PredicateDef] = {}
     i = 0
     while i < len(items):
         node = items[i]
         if isinstance(node, Token) and node.text == "-":
             if i + 1 >= len(items) or not isinstance(items[i + 1], Token) or items[i + 1].text != "number":
-                raise UnsupportedFeature(f"{ctx}: only functions of type number are supported",
-                                         node.span)
+                raise UnsupportedFeature(f"{ctx}: only functions of type number are supported "
+                                         f"(object fluents are not)", node.span)
             i += 2
             continue
-        if _head(node) == "total-cost" and len(node) == 1:
+        if not isinstance(node, SList) or not node.items:
+            raise _syntax(f"{ctx}: expected (NAME ?arg ...), got {_show(node)}", node)
+        fname = _name(node[0], "a function name", ctx)
+        if fname == "total-cost" and len(node) == 1:
             uses_costs = True
         else:
-            raise UnsupportedFeature(
-                f"{ctx}: function {_show(node)} needs :fluents; only (total-cost) is supported",
-                node.span)
+            if fname in functions:
+                raise PDDLSemanticError(f"{ctx}: function {fname!r} is declared twice", node.span)
+            params = _typed_list(node.items[1:], f"{ctx}, ({fname} ...)", True, node.span)
+            functions[fname] = ast.PredicateDef(fname, tuple(params), node.span)
         i += 1
-    return uses_costs
+    return uses_costs, functions
 
 
-def _action(node: SList, ctx: str, predicates, objects, supertypes, uses_costs,
+def _action(node: SList, ctx: str, predicates, objects, supertypes, uses_costs, functions,
             check_types) -> ast.Schema:
     if len(node) < 2:
         raise _syntax(f"{ctx}: expected (:action NAME :parameters (...) ...)", node)
@@ -404,51 +531,112 @@ def _action(node: SList, ctx: str, predicates, objects, supertypes, uses_costs,
     pre: ast.Condition = ast.And(())
     if ":precondition" in fields:
         pre = scope.condition(fields[":precondition"], f"{actx}, :precondition")
-    add: list[ast.Atom] = []
-    delete: list[ast.Atom] = []
-    cost = 1 if not uses_costs else 0
+    reader = _EffectReader(scope, f"{actx}, :effect", uses_costs, functions)
     if ":effect" in fields:
-        cost_seen = False
-        for eff in _effect_parts(fields[":effect"], f"{actx}, :effect"):
-            head = _head(eff)
-            if head == "increase":
-                if cost_seen:
-                    raise PDDLSemanticError(f"{actx}, :effect: total-cost is increased twice", eff.span)
-                cost = _cost(eff, actx, uses_costs)
-                cost_seen = True
-                continue
-            lit = scope.literal(eff, f"{actx}, :effect")
-            if isinstance(lit, ast.Atom) and lit.predicate == "=" or \
-               isinstance(lit, ast.Not) and lit.atom.predicate == "=":
-                raise PDDLSemanticError(f"{actx}, :effect: '=' cannot be an effect", eff.span)
-            (delete.append(lit.atom) if isinstance(lit, ast.Not) else add.append(lit))
-    return ast.Schema(name, tuple(params), pre, tuple(add), tuple(delete), cost, node.span)
+        reader.read(fields[":effect"], scope, (), ())
+    cost = reader.cost if reader.cost is not None else (1 if not uses_costs else 0)
+    return ast.Schema(name, tuple(params), pre, tuple(reader.add), tuple(reader.delete), cost,
+                      reader.conditional(), reader.cost_function, node.span)
 
 
-def _effect_parts(node: SExpr, ctx: str) -> list[SExpr]:
-    if isinstance(node, SList) and not node.items:
-        return []
-    if _head(node) == "and":
+class _EffectReader:
+    """Reads an effect tree into unconditional adds and deletes, conditional
+    effects grouped by (universal variables, condition), and the cost."""
+
+    def __init__(self, scope: _Scope, ctx: str, uses_costs: bool, functions: dict):
+        self.ctx = ctx
+        self.uses_costs = uses_costs
+        self.functions = functions
+        self.add: list[ast.Atom] = []
+        self.delete: list[ast.Atom] = []
+        self.groups: dict[tuple, tuple[list, list, object]] = {}
+        self.cost: int | None = None
+        self.cost_function: ast.Atom | None = None
+
+    def read(self, node: SExpr, scope: _Scope, params: tuple, conditions: tuple) -> None:
+        ctx = self.ctx
+        if isinstance(node, SList) and not node.items:
+            return
+        head = _head(node)
+        if head == "and":
+            for part in node.items[1:]:
+                self.read(part, scope, params, conditions)
+        elif head == "forall":
+            inner, new = scope.quantified(node, ctx)
+            self.read(node[2], inner, params + new, conditions)
+        elif head == "when":
+            if len(node) != 3:
+                raise _syntax(f"{ctx}: expected (when CONDITION EFFECT)", node)
+            cond = scope.condition(node[1], f"{ctx}, (when ...)")
+            self.read(node[2], scope, params, conditions + (cond,))
+        elif head == "increase":
+            if params or conditions:
+                raise UnsupportedFeature(f"{ctx}: a cost inside (forall ...) or (when ...) is "
+                                         f"not supported", node.span)
+            if self.cost is not None:
+                raise PDDLSemanticError(f"{ctx}: total-cost is increased twice", node.span)
+            self.cost, self.cost_function = _cost(node, ctx, self.uses_costs, self.functions,
+                                                  scope)
+        elif head in _NUMERIC:
+            raise UnsupportedFeature(f"{ctx}: ({head} ...) changes a numeric fluent; ocplan "
+                                     f"supports only (increase (total-cost) ...)", node.span)
+        else:
+            lit = scope.literal(node, ctx)
+            atom = lit.atom if isinstance(lit, ast.Not) else lit
+            if atom.predicate == "=":
+                raise PDDLSemanticError(f"{ctx}: '=' cannot be an effect", node.span)
+            if not params and not conditions:
+                (self.delete if isinstance(lit, ast.Not) else self.add).append(atom)
+                return
+            key = (params, conditions)
+            group = self.groups.get(key)
+            if group is None:
+                group = self.groups[key] = ([], [], node.span)
+            group[1 if isinstance(lit, ast.Not) else 0].append(atom)
+
+    def conditional(self) -> tuple[ast.ConditionalEffect, ...]:
         out = []
-        for part in node.items[1:]:
-            out.extend(_effect_parts(part, ctx))
-        return out
-    if _head(node) == "forall":
-        raise UnsupportedFeature(f"{ctx}: (forall ...) effects need :conditional-effects, "
-                                 f"which ocplan does not support", node.span)
-    return [node]
+        for (params, conditions), (add, delete, span) in self.groups.items():
+            cond = conditions[0] if len(conditions) == 1 else ast.And(conditions)
+            out.append(ast.ConditionalEffect(params, cond, tuple(add), tuple(delete), span))
+        return tuple(out)
 
 
-def _cost(node: SList, actx: str, uses_costs: bool) -> int:
-    ctx = f"{actx}, :effect"
-    if len(node) != 3 or _head(node[1]) != "total-cost" or len(node[1]) != 1:
-        raise UnsupportedFeature(f"{ctx}: only (increase (total-cost) N) is supported", node.span)
+def _cost(node: SList, ctx: str, uses_costs: bool, functions: dict,
+          scope: _Scope) -> tuple[int, ast.Atom | None]:
+    """``(increase (total-cost) N)`` -> (N, None); ``(increase (total-cost)
+    (f ?x ...))`` -> (0, the term), f a static function of the problem."""
+    if len(node) != 3 or _head(node[1]) is None:
+        raise _syntax(f"{ctx}: expected (increase (total-cost) AMOUNT)", node)
+    if _head(node[1]) != "total-cost" or len(node[1]) != 1:
+        if _head(node[1]) in functions:
+            raise UnsupportedFeature(f"{ctx}: (increase ({_head(node[1])} ...) ...) changes a "
+                                     f"numeric fluent; ocplan supports only (increase "
+                                     f"(total-cost) ...)", node.span)
+        raise PDDLSemanticError(f"{ctx}: {_show(node[1])} is not a declared function "
+                                f"(expected (total-cost))", node[1].span)
     if not uses_costs:
         raise PDDLSemanticError(f"{ctx}: (total-cost) is not declared in :functions", node.span)
     amount = node[2]
     if isinstance(amount, SList):
-        raise UnsupportedFeature(f"{ctx}: the cost must be a constant number; a function "
-                                 f"value needs :numeric-fluents", amount.span)
+        fname = _head(amount)
+        if fname is None or fname not in functions:
+            raise PDDLSemanticError(f"{ctx}: the cost {_show(amount)} is not a number nor a "
+                                    f"declared function", amount.span)
+        decl = functions[fname]
+        args = amount.items[1:]
+        if len(args) != len(decl.params):
+            raise PDDLSemanticError(f"{ctx}: function {fname!r} takes {len(decl.params)} "
+                                    f"argument(s), got {len(args)}", amount.span)
+        terms = []
+        for tok, param in zip(args, decl.params):
+            term, types = scope.term(tok, ctx)
+            if not scope.compatible(types, param.types):
+                raise PDDLSemanticError(f"{ctx}: type mismatch: {tok.text!r} is of type "
+                                        f"{'/'.join(types)} but argument {param.name!r} of "
+                                        f"{fname!r} expects {'/'.join(param.types)}", tok.span)
+            terms.append(term)
+        return 0, ast.Atom(fname, tuple(terms), amount.span)
     try:
         value = float(amount.text)
     except ValueError:
@@ -456,7 +644,7 @@ def _cost(node: SList, actx: str, uses_costs: bool) -> int:
     if value < 0 or value != int(value):
         raise UnsupportedFeature(f"{ctx}: action costs must be non-negative integers, got "
                                  f"{amount.text}", amount.span)
-    return int(value)
+    return int(value), None
 
 
 # --------------------------------------------------------------------------- problem
@@ -469,7 +657,9 @@ def parse_problem(text: str, source: str = "<string>",
     name, span, sections = _sections(root, "problem", source)
     ctx = f"in problem {name!r}"
     dom_name = None
+    dom_span = None
     requirements: tuple[str, ...] = ()
+    warnings: list[str] = []
     objects: list[ast.Parameter] = []
     init_nodes: list[SExpr] = []
     goal_node: SExpr | None = None
@@ -484,8 +674,9 @@ def parse_problem(text: str, source: str = "<string>",
             if len(sec) != 2:
                 raise _syntax(f"{ctx}: expected (:domain NAME)", sec)
             dom_name = _name(sec[1], "a domain name", f"{ctx}, :domain")
+            dom_span = sec.span
         elif head == ":requirements":
-            requirements = _requirements(sec, f"{ctx}, :requirements")
+            requirements = _requirements(sec, f"{ctx}, :requirements", warnings)
         elif head == ":objects":
             objects = _typed_list(sec.items[1:], f"{ctx}, :objects", False, sec.span)
         elif head == ":init":
@@ -512,23 +703,37 @@ def parse_problem(text: str, source: str = "<string>",
         if metric is not None and not domain.uses_costs:
             raise PDDLSemanticError(f"{ctx}, :metric: the domain declares no (total-cost) function",
                                     span)
+    if domain is not None and dom_name != domain.name:
+        warnings.append(f"{dom_span}: warning: {ctx}: the problem names domain "
+                        f"{_shorten(dom_name)!r}, but the domain is {_shorten(domain.name)!r}")
+    derived = {a.predicate for a in domain.axioms} if domain is not None else set()
     init: list[ast.Atom] = []
+    values: dict[ast.Atom, ast.FunctionValue] = {}
     seen_atoms = set()
     for node in init_nodes:
         if _head(node) == "=":
-            _init_function(node, ctx, domain)
+            value = _init_function(node, ctx, domain, scope)
+            if value is not None:
+                if value.term in values and values[value.term].value != value.value:
+                    raise PDDLSemanticError(f"{ctx}, :init: {value.term} is given two values",
+                                            node.span)
+                values[value.term] = value
             continue
         lit = scope.literal(node, f"{ctx}, :init")
         if isinstance(lit, ast.Not):
             continue  # closed world: a negative initial literal says nothing new
         if lit.predicate == "=":
             raise PDDLSemanticError(f"{ctx}, :init: '=' is not a fact", node.span)
+        if lit.predicate in derived:
+            raise PDDLSemanticError(f"{ctx}, :init: {lit.predicate!r} is a derived predicate; "
+                                    f"its rules decide where it holds", node.span)
         if lit not in seen_atoms:
             seen_atoms.add(lit)
             init.append(lit)
     goal = scope.condition(goal_node, f"{ctx}, :goal")
     objs = tuple({o.name: o for o in objects}.values())
-    return ast.Problem(name, dom_name, objs, tuple(init), goal, metric, requirements, span)
+    return ast.Problem(name, dom_name, objs, tuple(init), goal, metric, requirements,
+                       tuple(values.values()), span, tuple(warnings))
 
 
 def _metric(sec: SList, ctx: str) -> str:
@@ -538,19 +743,32 @@ def _metric(sec: SList, ctx: str) -> str:
     raise UnsupportedFeature(f"{ctx}: only (:metric minimize (total-cost)) is supported", sec.span)
 
 
-def _init_function(node: SList, ctx: str, domain: ast.Domain | None) -> None:
-    if (len(node) == 3 and _head(node[1]) == "total-cost" and len(node[1]) == 1
-            and isinstance(node[2], Token)):
-        try:
-            float(node[2].text)
-        except ValueError:
-            raise _syntax(f"{ctx}, :init: expected a number, got {node[2].text!r}", node[2]) from None
+def _init_function(node: SList, ctx: str, domain: ast.Domain | None,
+                   scope: _Scope) -> ast.FunctionValue | None:
+    """``(= (total-cost) N)`` (None: costs start at 0 anyway) or ``(= (f a ...) N)``."""
+    ictx = f"{ctx}, :init"
+    if len(node) != 3 or _head(node[1]) is None or not isinstance(node[2], Token):
+        raise _syntax(f"{ictx}: expected (= (FUNCTION object ...) NUMBER)", node)
+    try:
+        number = float(node[2].text)
+    except ValueError:
+        raise _syntax(f"{ictx}: expected a number, got {_show(node[2])}", node[2]) from None
+    fname = _head(node[1])
+    if fname == "total-cost" and len(node[1]) == 1:
         if domain is not None and not domain.uses_costs:
-            raise PDDLSemanticError(f"{ctx}, :init: the domain declares no (total-cost) function",
+            raise PDDLSemanticError(f"{ictx}: the domain declares no (total-cost) function",
                                     node.span)
-        return
-    raise UnsupportedFeature(f"{ctx}, :init: numeric fluent values are not supported "
-                             f"(only (= (total-cost) N))", node.span)
+        return None
+    decl = next((f for f in domain.functions if f.name == fname), None) if domain else None
+    if domain is not None and decl is None:
+        raise PDDLSemanticError(f"{ictx}: undeclared function {_shorten(fname)!r}", node[1].span)
+    args = node[1].items[1:]
+    if decl is not None and len(args) != len(decl.params):
+        raise PDDLSemanticError(f"{ictx}: function {fname!r} takes {len(decl.params)} "
+                                f"argument(s), got {len(args)}", node[1].span)
+    terms = tuple(scope.term(a, ictx)[0] for a in args)
+    value = int(number) if number == int(number) else number
+    return ast.FunctionValue(ast.Atom(fname, terms, node[1].span), value, node.span)
 
 
 def _problem_scope(domain: ast.Domain, objects: list[ast.Parameter], ctx: str) -> _Scope:
