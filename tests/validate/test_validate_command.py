@@ -118,6 +118,7 @@ def test_render_refuses_a_folder_with_other_files(tmp_path):
     assert (tmp_path / "r" / "notes.txt").read_text() == "mine"
 
 
+@pytest.mark.physics  # --physics imports pybullet before it looks for the mapping
 def test_physics_without_mapping_is_input_error(tmp_path, ipc_dir):
     ipc = ipc_dir / "blocks"
     shutil.copy(ipc / "domain.pddl", tmp_path / "domain.pddl")
