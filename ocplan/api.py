@@ -15,6 +15,7 @@ if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it f
     from typing import Any
 
 from ocplan.errors import InputError
+from ocplan.files import check_input_file
 from ocplan.library import library_domain_file
 from ocplan.records import MutableRecord
 from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
@@ -80,12 +81,10 @@ def find_domain_file(problem_file: PathLike) -> str:
     it, the IPC per-problem names, else the shipped library by the problem's
     ``:domain``.  (A str path: pathlib costs start-up time.)"""
     problem = os.fspath(problem_file)
-    if not os.path.isfile(problem):  # say so before looking for its domain
-        raise InputError("problem file not found" if not os.path.exists(problem)
-                         else "problem is not a file", source=problem)
+    check_input_file(problem, "problem")  # say so before looking for its domain
     folder, base = os.path.split(problem)
-    stem = os.path.splitext(base)[0]
-    for name in ("domain.pddl", f"domain_{stem}.pddl", f"{stem}-domain.pddl", f"domain-{stem}.pddl"):
+    names = domain_names_beside(base)
+    for name in names:
         candidate = os.path.join(folder, name)
         if os.path.isfile(candidate):
             return candidate
@@ -94,10 +93,27 @@ def find_domain_file(problem_file: PathLike) -> str:
     if found is not None:
         return str(found)
     raise InputError(
-        f"no domain file found: looked for domain.pddl, domain_{stem}.pddl, {stem}-domain.pddl and "
-        f"domain-{stem}.pddl beside it" + (f", and for domain {wanted!r} in the shipped library"
-                                           if wanted else "") + "; pass --domain",
+        f"no domain file found: looked for {', '.join(names[:-1])} and {names[-1]} beside it"
+        + (f", and for domain {wanted!r} in the shipped library" if wanted else "")
+        + "; pass --domain",
         source=problem)
+
+
+def domain_names_beside(problem_name: str) -> list[str]:
+    """The names a problem's domain file may have beside it, in the order tried:
+    ``domain.pddl``, then the IPC per-problem names of its stem (``p01.pddl``:
+    ``domain_p01.pddl``, ``p01-domain.pddl``, ``domain-p01.pddl``), and for a
+    problem ``pNN-anything.pddl`` the same names of ``pNN`` (IPC-2004's airport
+    and psr put ``p01-domain.pddl`` beside ``p01-airport1-p1.pddl``)."""
+    stem = os.path.splitext(problem_name)[0]
+    stems = [stem]
+    prefix = stem.split("-", 1)[0]
+    if prefix != stem and prefix[:1] in ("p", "P") and prefix[1:].isdigit():
+        stems.append(prefix)
+    names = ["domain.pddl"]
+    for s in stems:
+        names += [f"domain_{s}.pddl", f"{s}-domain.pddl", f"domain-{s}.pddl"]
+    return [name for name in names if name != problem_name]  # never the problem itself
 
 
 def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem

@@ -6,6 +6,7 @@ only when they run.  The console script (``ocplan.entry``) runs a plain
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import time
 
@@ -176,6 +177,13 @@ def _run_click(argv: list[str] | None) -> int:
         cli.main(args=argv, prog_name="ocplan", standalone_mode=False)
     except click.exceptions.Exit as e:
         return e.exit_code
+    except click.BadParameter as e:
+        line = _path_error(e)
+        if line is None:
+            e.show()
+        else:
+            click.echo(line, err=True)
+        return exitcodes.INPUT_ERROR
     except click.ClickException as e:
         e.show()
         return exitcodes.INPUT_ERROR
@@ -183,6 +191,34 @@ def _run_click(argv: list[str] | None) -> int:
         click.echo("aborted", err=True)
         return 130
     return exitcodes.SUCCESS
+
+
+def _path_error(e: click.BadParameter) -> str | None:
+    """One line, ``FILE: error: ...``, for a file argument that click refused
+    (a directory given as a file, a file given as a directory), instead of
+    click's usage text; None for any other bad parameter."""
+    param = e.param
+    if param is None or not isinstance(param.type, click.Path):
+        return None
+    value = None
+    tb = e.__traceback__
+    while tb is not None:  # the value click.Path.convert was given
+        frame = tb.tb_frame
+        if frame.f_code.co_name == "convert" and isinstance(frame.f_locals.get("self"), click.Path):
+            value = frame.f_locals.get("value")
+        tb = tb.tb_next
+    if not isinstance(value, (str, os.PathLike)):
+        return None
+    from ocplan.errors import InputError
+
+    name = param.opts[0] if isinstance(param, click.Option) else param.human_readable_name
+    if not param.type.dir_okay and os.path.isdir(value):
+        what = f"is a directory, not a file (for {name})"
+    elif not param.type.file_okay and os.path.exists(value) and not os.path.isdir(value):
+        what = f"is not a directory (for {name})"
+    else:
+        return None
+    return str(InputError(what, source=os.fspath(value)))
 
 
 if __name__ == "__main__":

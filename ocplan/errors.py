@@ -1,10 +1,38 @@
 """Exception hierarchy.  Every user-facing failure is an ``OcplanError``; the CLI
 prints ``str(error)`` (one line, ``FILE:LINE:COL: error: ...`` where a position is
-known) and exits with ``error.exit_code``.  Anything else escaping is a bug."""
+known; long names in the message shortened by ``shorten``) and exits with
+``error.exit_code``.  Anything else escaping is a bug."""
 from __future__ import annotations
 
 from ocplan import exitcodes
 from ocplan.records import Record
+
+#: The longest name or snippet a message quotes whole (``shorten``).
+SHORTEN_LIMIT = 60
+#: The longest message ``str(error)`` prints (after the location).
+MESSAGE_LIMIT = 1000
+
+
+def shorten(text: str, limit: int = SHORTEN_LIMIT) -> str:
+    """``text`` if it has at most ``limit`` characters, else ``limit`` characters:
+    its beginning, ``...`` and its last few characters (so that a quoted name
+    keeps its closing quote and a path its file name).  For quoting user input
+    in messages: a million-character identifier must not make a million-byte line."""
+    if len(text) <= limit:
+        return text
+    keep = max(limit - 3, 2)
+    tail = keep // 3
+    return text[:keep - tail] + "..." + (text[-tail:] if tail else "")
+
+
+def _one_line(message: str) -> str:
+    """A message as ``str(error)`` prints it: one line, every run of non-blank
+    characters (a quoted name, a snippet) shortened, at most MESSAGE_LIMIT long."""
+    if "\n" in message or "\r" in message:
+        message = message.replace("\r\n", " ").replace("\n", " ").replace("\r", " ")
+    if len(message) > SHORTEN_LIMIT:
+        message = " ".join(shorten(word) for word in message.split(" "))
+    return shorten(message, MESSAGE_LIMIT)
 
 
 class Span(Record):
@@ -36,7 +64,7 @@ class OcplanError(Exception):
             where = f"{self.source}: "
         else:
             where = ""
-        return f"{where}error: {self.message}"
+        return f"{where}error: {_one_line(self.message)}"
 
 
 class InputError(OcplanError):

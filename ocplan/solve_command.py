@@ -12,7 +12,7 @@ import sys
 import time
 
 from ocplan import exitcodes
-from ocplan.errors import InputError, OcplanError
+from ocplan.errors import InputError, OcplanError, shorten
 
 _STATUS_EXIT = {
     "solved": exitcodes.SUCCESS,
@@ -167,7 +167,8 @@ def guarded(run) -> int:
     except Exception as e:  # a bug: say so in one line
         if os.environ.get("OCPLAN_DEBUG"):
             raise
-        _say(f"ocplan: internal error: {type(e).__name__}: {e} "
+        detail = shorten(" ".join(str(e).split()), 300)  # one line, however odd the bug
+        _say(f"ocplan: internal error: {type(e).__name__}: {detail} "
              f"(this is a bug; rerun with OCPLAN_DEBUG=1 for details)")
         return exitcodes.INTERNAL_ERROR
 

@@ -1,10 +1,21 @@
 """Tokenizer and reader: PDDL text -> nested s-expressions that remember where
 they were written.  Everything is lower-cased here, once (PDDL is case-insensitive).
+
+The reader refuses lists nested deeper than ``MAX_DEPTH`` (exit code 2, at
+the first parenthesis too deep): the parser, the AST's ``str`` and the task
+builders walk formulas recursively (a few Python frames per level, against
+Python's default recursion limit of 1000), and the IPC domains nest at most 12
+levels, so the limit protects them from a RecursionError on hostile input.  Printing a node (``repr``/``str``, ``render``) is iterative.
 """
 from __future__ import annotations
 
 from ocplan.errors import PDDLSyntaxError, Span
 from ocplan.records import Record
+
+
+#: The deepest nesting of parentheses ``read`` accepts (real PDDL stays below 20;
+#: at 256, the recursive ``str`` of ``ocplan.pddl.ast`` already fails).
+MAX_DEPTH = 128
 
 
 class Token(Record):
@@ -20,7 +31,9 @@ class SList(Record):
     span: Span       # position of the opening parenthesis
 
     def __repr__(self) -> str:
-        return "(" + " ".join(map(repr, self.items)) + ")"
+        return render(self)
+
+    __str__ = __repr__
 
     def __len__(self) -> int:
         return len(self.items)
@@ -32,6 +45,36 @@ class SList(Record):
 SExpr = Token | SList
 
 _DELIMS = frozenset("();")
+
+
+def render(node: SExpr, limit: int | None = None) -> str:
+    """The text of ``node`` as ``(a (b c))``, without recursion (any depth);
+    with ``limit``, at most ``limit`` characters, ending in ``...`` when cut."""
+    out: list[str] = []
+    size = 0
+    # A stack of iterators over the lists being written; ")" closes each.
+    stack: list = [iter((node,))]
+    while stack:
+        item = next(stack[-1], None)
+        if item is None:
+            stack.pop()
+            if stack:
+                piece = ")"
+            else:
+                break
+        elif isinstance(item, SList):
+            stack.append(iter(item.items))
+            piece = "("
+        else:
+            piece = item.text
+        if out and piece != ")" and out[-1] != "(":
+            out.append(" ")
+            size += 1
+        out.append(piece)
+        size += len(piece)
+        if limit is not None and size > limit:
+            return "".join(out)[:max(limit - 3, 0)] + "..."
+    return "".join(out)
 
 
 def read(text: str, source: str = "<string>") -> list[SExpr]:
@@ -55,6 +98,10 @@ def read(text: str, source: str = "<string>") -> list[SExpr]:
             j = text.find("\n", i)
             i = n if j < 0 else j
         elif c == "(":
+            if len(stack) >= MAX_DEPTH:
+                raise PDDLSyntaxError(
+                    f"parentheses nested more than {MAX_DEPTH} levels deep (the limit)",
+                    Span(source, line, i - line_start + 1))
             stack.append((Span(source, line, i - line_start + 1), []))
             i += 1
         elif c == ")":
