@@ -24,7 +24,7 @@ def format_report(report: ValidationReport) -> str:
         out.append("")
         out.append("  Plan Repair Advice:")
         out.append("  The goal is not satisfied")
-        out.extend(_advice(sym.unsatisfied))
+        out.extend(_advice(sym.unsatisfied, sym.conditions))
     else:
         where = f" (line {sym.line})" if sym.line else ""
         out.append(f"  Plan failed at step {sym.failed_step}{where}: {sym.action}")
@@ -33,7 +33,7 @@ def format_report(report: ValidationReport) -> str:
             out.append("")
             out.append("  Plan Repair Advice:")
             out.append(f"  {sym.action} has an unsatisfied precondition at step {sym.failed_step}")
-            out.extend(_advice(sym.unsatisfied))
+            out.extend(_advice(sym.unsatisfied, sym.conditions))
         out.append("  Plan invalid")
     for w in sym.warnings:
         out.append(f"  warning: {w}")
@@ -64,8 +64,9 @@ def format_report(report: ValidationReport) -> str:
     return "\n".join(out) + "\n"
 
 
-def _advice(unsat) -> list[str]:
+def _advice(unsat, conditions=()) -> list[str]:
     lines = [f"(Set {atom_text(a)} to {'true' if t else 'false'})" for a, t in unsat]
+    lines += [f"(Make {c} true)" for c in conditions]
     if len(lines) == 1:
         return ["  " + lines[0]]
     out = ["  (Follow each of:"]

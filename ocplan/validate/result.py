@@ -21,6 +21,7 @@ class Reason(enum.Enum):
     WRONG_TYPE = "wrong-type"
     INAPPLICABLE = "unsatisfied-precondition"
     GOAL_NOT_REACHED = "goal-not-satisfied"
+    UNDEFINED_VALUE = "undefined-function-value"   # a step's cost term has no value in the init
     # physical
     GEOMETRY = "geometry"
     FORCE = "force"
@@ -38,6 +39,21 @@ def atom_text(atom: GroundAtom) -> str:
 
 
 @dataclass(frozen=True)
+class UnsatisfiedCondition:
+    """A false compound condition (or, imply, exists, a negated formula...), ground
+    as far as its free variables go and written as in the domain, with the values
+    of the ``forall`` variables whose instance it is (empty outside a ``forall``)."""
+
+    text: str                                   # "(imply (boarded p1) (at p1 f2))"
+    binding: tuple[tuple[str, str], ...] = ()   # (("p", "p1"),)
+
+    def __str__(self) -> str:
+        if not self.binding:
+            return self.text
+        return self.text + " [" + ", ".join(f"?{v} = {o}" for v, o in self.binding) + "]"
+
+
+@dataclass(frozen=True)
 class SymbolicResult:
     valid: bool
     steps_checked: int                     # steps applied successfully
@@ -48,6 +64,7 @@ class SymbolicResult:
     line: int | None = None                # its line in the plan file, if known
     message: str = ""
     unsatisfied: tuple[tuple[GroundAtom, bool], ...] = ()  # (atom, required truth value)
+    conditions: tuple[UnsatisfiedCondition, ...] = ()      # false compound conditions (ADL)
     final_state: frozenset[GroundAtom] = frozenset()
     warnings: tuple[str, ...] = ()
 
@@ -55,7 +72,9 @@ class SymbolicResult:
         return self.valid
 
     def unsatisfied_text(self) -> list[str]:
-        return [atom_text(a) if truth else f"(not {atom_text(a)})" for a, truth in self.unsatisfied]
+        """The unsatisfied literals, then the false compound conditions."""
+        return [atom_text(a) if truth else f"(not {atom_text(a)})" for a, truth in self.unsatisfied] + \
+            [str(c) for c in self.conditions]
 
     def to_json(self) -> dict[str, Any]:
         return {
