@@ -240,7 +240,7 @@ class Domain(Record):
     def is_strips(self) -> bool:
         """No construct beyond STRIPS with negation and equality: the fast path."""
         return not self.axioms and all(
-            not s.effects and s.cost_function is None and is_conjunction(s.pre)
+            not s.effects and is_conjunction(s.pre)
             for s in self.schemas)
 
     def predicate(self, name: str) -> PredicateDef | None:

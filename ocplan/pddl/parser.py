@@ -297,11 +297,20 @@ class _Scope:
             raise UnsupportedFeature(f"{context}: numeric expression ({head} ...) needs "
                                      f":numeric-fluents, which ocplan does not support "
                                      f"(only action costs)", node.span)
-        if head in _UNSUPPORTED_HEADS and head not in self.predicates:
+        if head in _UNSUPPORTED_HEADS and head not in self.predicates and (
+                head != "at" or _is_time(node)):
             raise UnsupportedFeature(f"{context}: ({head} ...) is not supported "
                                      f"({_UNSUPPORTED_HEADS[head]})", node.span)
         if head in _CONNECTIVES or head == "when":
             raise _syntax(f"{context}: ({head} ...) is not allowed here", node)
+
+
+def _is_time(node: SList) -> bool:
+    """``(at 10 ...)`` or ``(at start ...)``, not the atom ``(at ?x ?y)``."""
+    if len(node) < 2 or not isinstance(node[1], Token):
+        return False
+    word = node[1].text
+    return word in ("start", "end") or word.replace(".", "", 1).isdigit()
 
 
 _CONNECTIVES = frozenset({"and", "or", "not", "imply", "exists", "forall"})

@@ -47,6 +47,7 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
     h = heuristic.function
     safe = heuristic.safe_dead_ends
     keep = [~d for d in task.del_mask]
+    step = task.finish_step
     adds = task.add_mask
     cost = task.cost
     gm, gn = task.goal_mask, task.goal_neg_mask
@@ -91,6 +92,8 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
         generated += len(ops)
         for o in ops:
             t = (s & keep[o]) | adds[o]
+            if step is not None:  # conditional effects, axioms (ocplan.task.strips)
+                t = step(s, o, t)
             ng = gs + cost[o]
             tid = index_get(t)
             if tid is None:

@@ -31,6 +31,7 @@ def breadth_first_search(task: GroundTask, budget: Budget,
                          successors: SuccessorGenerator | None = None) -> SearchResult:
     succ = (successors or SuccessorGenerator(task)).function
     keep = [~d for d in task.del_mask]
+    step = task.finish_step
     adds = task.add_mask
     gm, gn = task.goal_mask, task.goal_neg_mask
     optimal = Status.SOLVED_OPTIMALLY if uniform_costs(task) else Status.SOLVED
@@ -51,6 +52,8 @@ def breadth_first_search(task: GroundTask, budget: Budget,
         generated += len(ops)
         for o in ops:
             t = (s & keep[o]) | adds[o]
+            if step is not None:  # conditional effects, axioms (ocplan.task.strips)
+                t = step(s, o, t)
             if index_get(t) is None:
                 index[t] = n
                 push_state(t)
@@ -72,6 +75,7 @@ def uniform_cost_search(task: GroundTask, budget: Budget,
                         successors: SuccessorGenerator | None = None) -> SearchResult:
     succ = (successors or SuccessorGenerator(task)).function
     keep = [~d for d in task.del_mask]
+    step = task.finish_step
     adds = task.add_mask
     cost = task.cost
     gm, gn = task.goal_mask, task.goal_neg_mask
@@ -100,6 +104,8 @@ def uniform_cost_search(task: GroundTask, budget: Budget,
         generated += len(ops)
         for o in ops:
             t = (s & keep[o]) | adds[o]
+            if step is not None:  # conditional effects, axioms (ocplan.task.strips)
+                t = step(s, o, t)
             ng = gs + cost[o]
             tid = index_get(t)
             if tid is None:

@@ -44,6 +44,7 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     succ = (successors or SuccessorGenerator(task)).function
     safe = heuristic.safe_dead_ends
     keep = [~d for d in task.del_mask]
+    step = task.finish_step
     adds = task.add_mask
     neg = task.neg_mask
     cost = task.cost
@@ -104,6 +105,8 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                 heappop(heap)
                 del pending[p]
             t = (states[p] & keep[o]) | adds[o]
+            if step is not None:  # conditional effects, axioms (ocplan.task.strips)
+                t = step(states[p], o, t)
             if index_get(t) is not None:
                 continue
             tid = len(states)

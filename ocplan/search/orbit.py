@@ -241,6 +241,14 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     from ocplan.search.registry import make_heuristic, solve_task
 
     start = time.perf_counter()
+    if task.is_adl:
+        # LM-cut and the orbit search assume STRIPS; hmax stays admissible
+        # with conditional effects and axioms relaxed (ocplan.search.heuristics.base).
+        result = solve_task(task, search="astar", heuristic="hmax",
+                            time_limit=_remaining(time_limit, start),
+                            memory_limit_mb=memory_limit_mb, progress=progress)
+        result.config["phase"] = "hmax (ADL task: LM-cut needs STRIPS)"
+        return result
     h0 = make_heuristic("lmcut", task)(task.init)
     work = len(task.operators) * h0
     if h0 == _INF or work < COSTLY_LMCUT_WORK:

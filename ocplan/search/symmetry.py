@@ -538,9 +538,16 @@ def symmetric_instantiate(domain: Domain, problem: Problem,
     ``TaskSymmetry`` (None when the group is trivial) and ``symmetry_info`` a
     dict for statistics.  Like ``ocplan.task.instantiate.instantiate`` it takes
     the domain as the caller wants costs read (api applies the metric rule)."""
+    from ocplan.pddl.ast import is_conjunction
     from ocplan.task.instantiate import instantiate
 
     t0 = time.perf_counter()
+    if not (domain.is_strips() and is_conjunction(problem.goal)):
+        task = instantiate(domain, problem)
+        object.__setattr__(task, "symmetry", None)
+        object.__setattr__(task, "symmetry_info", {
+            "symmetry_group": 1, "symmetry_note": "not used: ADL task (STRIPS only)"})
+        return task
     group = find_object_symmetries(domain, problem, max_group)
     info = {"symmetry_group": group.size, "symmetry_full_group": group.full_group,
             "symmetry_detect_s": round(group.seconds, 6), "symmetry_note": group.note}

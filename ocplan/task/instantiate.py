@@ -32,8 +32,9 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable
 
-from ocplan.errors import PDDLSemanticError
-from ocplan.pddl.ast import Atom, Constant, Domain, Not, Problem, Schema, Variable, literals
+from ocplan.errors import PDDLSemanticError, UnsupportedFeature
+from ocplan.pddl.ast import (Atom, Constant, Domain, Not, Problem, Schema, Variable,
+                             is_conjunction, literals)
 from ocplan.records import Record
 from ocplan.task.invariants import (initially_true, lifted_candidates, lifted_proof,
                                     mutex_filters, prune_mutex_operators)
@@ -56,9 +57,13 @@ class InstantiationStats(Record):
     no_effect_operators: int   # removed because they change nothing
     static_atoms: int          # initial atoms of static predicates, compiled away
     seconds: float             # wall time of instantiate()
+    conditional_effects: int = 0   # ADL: ground conditional effects
+    axioms: int = 0                # ADL: ground rules of derived facts
+    derived_facts: int = 0         # ADL: derived facts (auxiliary ones included)
+    auxiliary_facts: int = 0       # ADL: derived facts made for disjunctions
 
     def as_dict(self) -> dict:
-        return {
+        out = {
             "facts": self.facts,
             "operators": self.operators,
             "reachable_operators": self.reachable_operators,
@@ -67,6 +72,10 @@ class InstantiationStats(Record):
             "static_atoms": self.static_atoms,
             "instantiate_s": round(self.seconds, 6),
         }
+        if self.conditional_effects or self.axioms:
+            out.update(conditional_effects=self.conditional_effects, axioms=self.axioms,
+                       derived_facts=self.derived_facts, auxiliary_facts=self.auxiliary_facts)
+        return out
 
 
 def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = False,
@@ -79,6 +88,9 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     start = time.perf_counter()
     objects = _objects(domain, problem)
     typing = _TypeTable(domain, objects)
+    cost_of = _function_costs(problem)
+    if not (domain.is_strips() and is_conjunction(problem.goal)):
+        return _instantiate_adl(domain, problem, typing, cost_of, start)
 
     added = {a.predicate for s in domain.schemas for a in s.add}
     deleted = {a.predicate for s in domain.schemas for a in s.delete}
@@ -141,7 +153,10 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     operators: list[Operator] = []
     for action, schema, found in zip(lifted, kept_schemas, result.actions):
         cost = schema.cost if use_costs else 1
-        operators.extend(_ground_operators(action, found, static_preds, reachable_id, cost))
+        ground = _ground_operators(action, found, static_preds, reachable_id, cost)
+        if use_costs and schema.cost_function is not None:
+            ground = [o.replace(cost=cost_of(schema, o.args, problem)) for o in ground]
+        operators.extend(ground)
 
     init_ids = {fact_id[a] for a in init_atoms if a in fact_id}
     goal_ids = {fact_id[a] for a in goal}
@@ -187,6 +202,50 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     )
     object.__setattr__(task, "stats", stats)
     return task
+
+
+def _instantiate_adl(domain: Domain, problem: Problem, typing: "_TypeTable", cost_of,
+                     start: float) -> GroundTask:
+    from ocplan.task.adl import instantiate_adl  # only ADL tasks pay for its import
+
+    task, figures = instantiate_adl(domain, problem, _lift, typing,
+                                    lambda types: typing.of(types)[1], _ground_operators,
+                                    cost_of)
+    stats = InstantiationStats(
+        facts=task.n_facts, operators=len(task.operators),
+        reachable_operators=figures["reachable_operators"], mutex_operators=0,
+        no_effect_operators=0, static_atoms=0, seconds=time.perf_counter() - start,
+        conditional_effects=figures["conditional_effects"], axioms=figures["axioms"],
+        derived_facts=figures["derived_facts"], auxiliary_facts=figures["auxiliary_facts"])
+    object.__setattr__(task, "stats", stats)
+    return task
+
+
+def _function_costs(problem: Problem):
+    """``cost_of(schema, args, problem)``: the value of the schema's cost term
+    ``(f ?x ...)`` for the operator's arguments, from the problem's init."""
+    values = {(v.term.predicate, *(t.name for t in v.term.args)): v
+              for v in problem.functions}
+
+    def cost_of(schema: Schema, args: tuple, problem: Problem) -> int:
+        term = schema.cost_function
+        if term is None:
+            return schema.cost
+        binding = {p.name: a for p, a in zip(schema.params, args)}
+        key = (term.predicate, *(binding[t.name] if isinstance(t, Variable) else t.name
+                                 for t in term.args))
+        value = values.get(key)
+        if value is None:
+            raise PDDLSemanticError(
+                f"action {schema.name!r} costs ({' '.join(key)}), which the problem's "
+                f":init does not give", term.span)
+        if value.value < 0 or value.value != int(value.value):
+            raise UnsupportedFeature(
+                f"action costs must be non-negative integers, but ({' '.join(key)}) = "
+                f"{value.value}", value.span)
+        return int(value.value)
+
+    return cost_of
 
 
 # --- objects and types -------------------------------------------------------
@@ -332,15 +391,17 @@ def _ground(atom: Atom) -> GroundAtom:
 
 
 def _ground_operators(action: LiftedAction, found: set, static_preds: frozenset,
-                      fact_id: dict, cost: int) -> list[Operator]:
+                      fact_id: dict, cost: int, simplify: bool = True) -> list[Operator]:
     """The operators of one schema, in argument order.  ``fact_id`` holds the
     atoms that can become true; an effect or negative precondition on any
-    other atom is dropped (it cannot change or falsify a state)."""
-    build = _operator_builder(action, static_preds)
+    other atom is dropped (it cannot change or falsify a state).  Without
+    ``simplify``, adds of preconditions stay (a conditional effect of the
+    same step might delete them: the add must win)."""
+    build = _operator_builder(action, static_preds, simplify)
     return build(sorted(found), fact_id, fact_id.get, Operator, cost)
 
 
-def _operator_builder(action: LiftedAction, static_preds: frozenset):
+def _operator_builder(action: LiftedAction, static_preds: frozenset, simplify: bool = True):
     """A function that turns argument tuples into ``Operator`` objects.
 
     It is generated as Python source, because this loop runs once per
@@ -381,7 +442,7 @@ def _operator_builder(action: LiftedAction, static_preds: frozenset):
         f"        delete = {display(delete)}",
         "        delete.discard(None)  # atoms that never become true",
         "        delete -= add  # deletes first, then adds: a fact in both stays true",
-        "        add -= pre  # already true",
+        "        add -= pre  # already true" if simplify else "",
     ]
     if pre_neg:
         body += [f"        pre_neg = {display(pre_neg)}",

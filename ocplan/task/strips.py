@@ -1,8 +1,19 @@
-"""The ground STRIPS task: facts and operators as integers, states as bitmasks.
+"""The ground task: facts and operators as integers, states as bitmasks.
 
 A state is a Python ``int`` whose bit ``i`` is set when fact ``i`` holds.  The
 search reads the per-operator masks (``pre_mask`` ...) as plain lists; the
 tuples of fact ids are kept for heuristics, which walk facts one by one.
+
+ADL tasks carry two more things (both empty for STRIPS, whose hot path is
+untouched):
+
+* conditional effects (``Operator.effects``): each fires when its condition
+  holds in the state *before* the step; all deletes of a step are applied
+  before all its adds;
+* axioms (``GroundTask.axioms``): rules ``head <- body, not body_neg`` for
+  the derived facts, in strata.  Derived facts are part of every state the
+  search sees: ``finish_step`` and ``init`` have them evaluated, so
+  preconditions and goals read them like any other fact.
 """
 from __future__ import annotations
 
@@ -34,8 +45,19 @@ def bits(state: int) -> list[int]:
     return out
 
 
+class CondEffect(Record):
+    """A ground conditional effect: if ``pre`` hold and ``pre_neg`` do not
+    (in the state before the step), ``add`` and ``delete`` apply."""
+
+    pre: tuple[int, ...]
+    pre_neg: tuple[int, ...]
+    add: tuple[int, ...]
+    delete: tuple[int, ...]
+
+
 class Operator(Record):
-    """A ground action.  ``name``/``args`` are the lifted step it came from."""
+    """A ground action.  ``name``/``args`` are the lifted step it came from;
+    ``add``/``delete`` are unconditional, ``effects`` conditional."""
 
     name: str
     args: tuple[str, ...]
@@ -44,6 +66,21 @@ class Operator(Record):
     add: tuple[int, ...]
     delete: tuple[int, ...]
     cost: int = 1
+    effects: tuple[CondEffect, ...] = ()
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name, *self.args)) + ")"
+
+
+class Axiom(Record):
+    """A ground rule for a derived fact: ``head`` holds if every fact of
+    ``body`` does and none of ``body_neg``.  Strata are evaluated in order, each
+    to a fix point; a negated derived fact belongs to an earlier stratum."""
+
+    head: int
+    body: tuple[int, ...]
+    body_neg: tuple[int, ...]
+    stratum: int = 0
 
     def __str__(self) -> str:
         return "(" + " ".join((self.name, *self.args)) + ")"
@@ -75,13 +112,23 @@ class GroundTask:
     goal_mask: int
     goal_neg_mask: int
 
-    _FIELDS = ("facts", "operators", "init", "goal", "goal_neg", "unit_cost", "name", "stats")
+    axioms: tuple[Axiom, ...]             # rules of the derived facts (ADL), else ()
+    derived: tuple[int, ...]               # the derived facts, ascending
+    # None for STRIPS: then a step is (state & ~del_mask[o]) | add_mask[o].
+    # Else finish_step(state, o, strips_successor) -> the real successor.
+    finish_step: object
+
+    _FIELDS = ("facts", "operators", "init", "goal", "goal_neg", "unit_cost", "name", "axioms",
+               "derived", "stats")
     _COMPARED = _FIELDS[:-1]
 
     def __init__(self, facts: tuple[GroundAtom, ...], operators: tuple[Operator, ...],
                  init: State, goal: tuple[int, ...], goal_neg: tuple[int, ...] = (),
-                 unit_cost: bool = True, name: str = "", stats: object = None) -> None:
+                 unit_cost: bool = True, name: str = "", axioms: tuple[Axiom, ...] = (),
+                 derived: tuple[int, ...] = (), stats: object = None) -> None:
         set_ = object.__setattr__
+        set_(self, "axioms", axioms)
+        set_(self, "derived", derived)
         set_(self, "facts", facts)
         set_(self, "operators", operators)
         set_(self, "init", init)
@@ -98,6 +145,10 @@ class GroundTask:
         set_(self, "cost", [o.cost for o in ops])
         set_(self, "goal_mask", mask(goal))
         set_(self, "goal_neg_mask", mask(goal_neg))
+        adl = axioms or any(o.effects for o in ops)
+        set_(self, "finish_step", _adl_step_function(self) if adl else None)
+        if axioms:  # the initial state holds its derived facts too
+            set_(self, "init", self.derive(init))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise FrozenError(f"cannot assign to field {name!r} of a GroundTask")
@@ -131,6 +182,15 @@ class GroundTask:
     def n_facts(self) -> int:
         return len(self.facts)
 
+    @property
+    def is_adl(self) -> bool:
+        """Conditional effects or axioms: searches call ``finish_step``."""
+        return self.finish_step is not None
+
+    def derive(self, state: State) -> State:
+        """``state`` with its derived facts recomputed from the axioms."""
+        return _derive_function(self)(state) if self.axioms else state
+
     def key_preconditions(self) -> list[int]:
         """Per operator, its positive precondition needed by the fewest
         operators (ties: the lower fact id), or -1 without preconditions: as
@@ -155,7 +215,61 @@ class GroundTask:
         return (state & pm) == pm and not (state & self.neg_mask[op])
 
     def apply(self, state: State, op: int) -> State:
-        return (state & ~self.del_mask[op]) | self.add_mask[op]
+        t = (state & ~self.del_mask[op]) | self.add_mask[op]
+        return t if self.finish_step is None else self.finish_step(state, op, t)
 
     def atoms(self, state: State) -> list[GroundAtom]:
         return [self.facts[i] for i in bits(state)]
+
+
+def _derive_function(task: GroundTask):
+    """``state -> state`` with the derived facts recomputed: derived bits
+    cleared, then each stratum's rules applied until nothing changes."""
+    fn = task.__dict__.get("_derive")
+    if fn is not None:
+        return fn
+    layers: dict[int, list] = {}
+    for ax in task.axioms:
+        layers.setdefault(ax.stratum, []).append((mask(ax.body), mask(ax.body_neg), 1 << ax.head))
+    strata = [layers[k] for k in sorted(layers)]
+    keep = ~mask(task.derived)
+
+    def derive(state: State, strata=strata, keep=keep) -> State:
+        s = state & keep
+        for rules in strata:
+            changed = True
+            while changed:
+                changed = False
+                for body, neg, head in rules:
+                    if not s & head and (s & body) == body and not s & neg:
+                        s |= head
+                        changed = True
+        return s
+
+    task.__dict__["_derive"] = derive
+    return derive
+
+
+def _adl_step_function(task: GroundTask):
+    """``finish_step(state, op, t)``: ``t`` is the STRIPS successor (the
+    unconditional effects); add the conditional effects that fire in
+    ``state`` (deletes of every effect before adds) and derive."""
+    effects = [[(mask(e.pre), mask(e.pre_neg), mask(e.add), mask(e.delete)) for e in o.effects]
+               or None for o in task.operators]
+    dels, adds = task.del_mask, task.add_mask
+    derive = _derive_function(task) if task.axioms else None
+
+    def finish_step(state: State, op: int, t: State, effects=effects, dels=dels, adds=adds,
+                    derive=derive) -> State:
+        conditional = effects[op]
+        if conditional is not None:
+            a = adds[op]
+            d = dels[op]
+            for pre, neg, add, delete in conditional:
+                if (state & pre) == pre and not state & neg:
+                    a |= add
+                    d |= delete
+            t = (state & ~d) | a
+        return t if derive is None else derive(t)
+
+    return finish_step

@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from ocplan.task.strips import GroundTask
+from ocplan.task.strips import GroundTask, Operator
 
 INF = math.inf
+AXIOM_OPERATOR = "ocplan:axiom"  # name of the relaxed operators made from axioms
 
 
 class Heuristic:
@@ -37,6 +38,50 @@ class Heuristic:
 
     def __repr__(self) -> str:
         return f"<heuristic {self.name}>"
+
+
+def relaxed_view(task: GroundTask) -> tuple[GroundTask, list[int] | None]:
+    """The delete relaxation's view of an ADL task as a STRIPS task, and per
+    view operator the task operator it belongs to (-1: an axiom); for a STRIPS
+    task, the task itself and None.
+
+    As in Fast Downward, every conditional effect is an operator of its own
+    (the operator's preconditions and the effect's, the operator's cost) and
+    every axiom an operator of cost 0 (body -> head).  Operator ``i`` of the
+    task stays operator ``i`` of the view (its unconditional effects), so
+    preferred operators need no renumbering but for the extra ones."""
+    if not task.is_adl:
+        return task, None
+    cached = task.__dict__.get("_relaxed_view")
+    if cached is not None:
+        return cached
+    ops = [o.replace(effects=()) for o in task.operators]
+    owner = list(range(len(ops)))
+    for i, op in enumerate(task.operators):
+        for e in op.effects:
+            ops.append(Operator(op.name, op.args, tuple(sorted({*op.pre, *e.pre})), (), e.add, (),
+                                op.cost))
+            owner.append(i)
+    for ax in task.axioms:
+        ops.append(Operator(AXIOM_OPERATOR, (), ax.body, (), (ax.head,), (), 0))
+        owner.append(-1)
+    view = GroundTask(task.facts, tuple(ops), task.init, task.goal, task.goal_neg,
+                      unit_cost=task.unit_cost and not task.axioms, name=task.name)
+    task.__dict__["_relaxed_view"] = (view, owner)
+    return view, owner
+
+
+def preferred_in_task(preferred_function, owner: list[int] | None):
+    """``preferred_function`` of a view (``relaxed_view``) answering with the
+    task's operators: effect operators map to theirs, axioms are dropped."""
+    if owner is None or preferred_function is None:
+        return preferred_function
+
+    def preferred(state, inner=preferred_function, owner=owner):
+        h, ops = inner(state)
+        return h, list(dict.fromkeys(owner[o] for o in ops if owner[o] >= 0))
+
+    return preferred
 
 
 # Decoding a bitmask state into its fact ids.  Per byte position a table maps the

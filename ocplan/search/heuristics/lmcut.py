@@ -103,6 +103,12 @@ class LMCutHeuristic(Heuristic):
         """``check_hmax`` (for tests) recomputes hmax from scratch after every
         round and raises AssertionError if the incremental values differ."""
         super().__init__(task)
+        if task.is_adl:
+            from ocplan.errors import UnsupportedFeature
+
+            raise UnsupportedFeature(
+                "the lmcut heuristic does not handle conditional effects or derived "
+                "predicates; use hmax or blind for optimal search (--optimal picks hmax)")
         self.function = _lmcut_function(task, check_hmax)
 
 

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 from heapq import heappop, heappush
 
-from ocplan.search.heuristics.base import INF, Heuristic, make_decoder
+from ocplan.search.heuristics.base import (INF, Heuristic, make_decoder, preferred_in_task,
+                                           relaxed_view)
 from ocplan.task.strips import GroundTask
 
 
@@ -182,6 +183,7 @@ class HMaxHeuristic(Heuristic):
 
     def __init__(self, task: GroundTask) -> None:
         super().__init__(task)
+        task, _ = relaxed_view(task)
         rt = RelaxedTask(task)
         self.function = _hmax_mask_function(task, rt) if rt.unit_cost else _hmax_function(rt)
 
@@ -204,6 +206,7 @@ class HAddHeuristic(Heuristic):
 
     def __init__(self, task: GroundTask) -> None:
         super().__init__(task)
+        task, owner = relaxed_view(task)
         rt = RelaxedTask(task)
         if _bucket_ok(rt):
             self.function = _hff_bucket_functions(rt, _hadd_value)
@@ -221,7 +224,7 @@ class HAddHeuristic(Heuristic):
             h, plan = both(state)
             return h, [o for o in plan if (state & pre_mask[o]) == pre_mask[o]]
 
-        self.preferred_function = hadd_preferred
+        self.preferred_function = preferred_in_task(hadd_preferred, owner)
 
 
 def _hff_functions(rt: RelaxedTask):
@@ -912,6 +915,7 @@ class HFFHeuristic(Heuristic):
 
     def __init__(self, task: GroundTask, variant: str | None = None) -> None:
         super().__init__(task)
+        task, owner = relaxed_view(task)
         rt = RelaxedTask(task)
         if variant is None:
             variant = "difficulty" if rt.unit_cost else "hadd"
@@ -951,4 +955,4 @@ class HFFHeuristic(Heuristic):
 
         self.plan_function = plan_fn
         self.function = hff
-        self.preferred_function = hff_preferred
+        self.preferred_function = preferred_in_task(hff_preferred, owner)

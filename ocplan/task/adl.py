@@ -1,0 +1,258 @@
+"""Instantiation of ADL tasks: quantifiers, disjunction, conditional effects, axioms.
+
+The STRIPS path (``ocplan.task.instantiate``) handles every task whose
+conditions are conjunctions of literals; this module the rest, in stages:
+
+1. **Normalise** (``ocplan.task.normalize``): every precondition, effect
+   condition, rule body and the goal to NNF; existentials become parameters;
+   small disjunctions split the action, effect or rule.
+2. **Join**: each normalised piece becomes a ``LiftedAction`` of the
+   relaxed-reachability fix point: an action (its literals), a conditional
+   effect (the action's literals and the effect condition's, with the
+   effect's variables as extra parameters), a rule (its body, adding its
+   head).  The fix point treats rules as actions, so derived atoms are
+   reached like any other.  Complex parts (``forall``, big ``or``) are
+   ignored there: the join over-approximates, which is sound.
+3. **Ground**: operators from the action bindings, each conditional effect
+   attached to the operator whose binding it extends; complex parts are
+   expanded (``ocplan.task.formulas``), auxiliary derived facts made for
+   what is not a conjunction, and statics evaluated.  Rules become ground
+   ``Axiom`` records in strata.
+
+Derived predicates are stratified on the lifted level: a predicate used
+negatively (in NNF) in a rule of another is in a strictly later stratum.
+"""
+from __future__ import annotations
+
+from ocplan.errors import UnsupportedFeature
+from ocplan.pddl.ast import And, Atom, Domain, Not, Problem, Schema, Variable
+from ocplan.task.formulas import FALSE, FormulaGrounder
+from ocplan.task.normalize import Fresh, atoms_with_polarity, nnf, split, substitute
+from ocplan.task.reachability import explore
+from ocplan.task.strips import Axiom, CondEffect, GroundTask, Operator
+
+GOAL_FACT = ("ocplan:goal",)
+
+
+class _Piece:
+    """A normalised action, effect or rule: its join schema and what grounding needs."""
+
+    __slots__ = ("kind", "owner", "schema", "conjunct", "visible", "source", "lifted", "effect")
+
+    def __init__(self, kind, owner, schema, conjunct, visible, source, effect=None):
+        self.kind = kind            # "action", "effect" or "rule"
+        self.owner = owner          # for an effect: index of its action piece
+        self.schema = schema        # ast.Schema for _lift (a conjunction of literals)
+        self.conjunct = conjunct    # the Conjunct (complex parts to ground)
+        self.visible = visible      # parameters shown in the plan (actions)
+        self.source = source        # the user's Schema or Axiom
+        self.effect = effect        # for effects: the ConditionalEffect (renamed)
+        self.lifted = None
+
+
+def normalise(domain: Domain) -> list[_Piece]:
+    """Every action, conditional effect and rule of ``domain`` as join pieces."""
+    pieces: list[_Piece] = []
+    fresh = Fresh()
+    for schema in domain.schemas:
+        effects = []
+        for e in schema.effects:
+            params, mapping = fresh.rename(e.params)
+            effects.append(e.replace(params=params, condition=substitute(e.condition, mapping),
+                                     add=tuple(substitute(a, mapping) for a in e.add),
+                                     delete=tuple(substitute(a, mapping) for a in e.delete)))
+        for conj in split(schema.pre, fresh):
+            params = schema.params + conj.params
+            action = Schema(schema.name, params, And(conj.literals), schema.add, schema.delete,
+                            schema.cost, span=schema.span)
+            owner = len(pieces)
+            pieces.append(_Piece("action", None, action, conj, len(schema.params), schema))
+            for e in effects:
+                for econj in split(e.condition, fresh):
+                    eparams = params + e.params + econj.params
+                    body = And(conj.literals + econj.literals)
+                    pieces.append(_Piece("effect", owner,
+                                         Schema(schema.name, eparams, body, e.add, e.delete,
+                                                span=e.span),
+                                         econj, len(params), schema, e))
+    for axiom in domain.axioms:
+        head = Atom(axiom.predicate, tuple(Variable(p.name, p.span) for p in axiom.params), axiom.span)
+        for conj in split(axiom.body, fresh):
+            rule = Schema(f"derive {axiom.predicate}", axiom.params + conj.params,
+                          And(conj.literals), (head,), (), span=axiom.span)
+            pieces.append(_Piece("rule", None, rule, conj, len(axiom.params), axiom))
+    return pieces
+
+
+def strata(domain: Domain) -> dict[str, int]:
+    """Derived predicate -> stratum; refuses rules with negation in a cycle."""
+    derived = {a.predicate for a in domain.axioms}
+    level = dict.fromkeys(derived, 0)
+    edges = []
+    for axiom in domain.axioms:
+        for atom, negated in atoms_with_polarity(axiom.body):
+            if atom.predicate in derived:
+                edges.append((atom.predicate, axiom.predicate, 1 if negated else 0, axiom))
+    for _ in range(len(derived) + 1):
+        changed = False
+        for src, dst, step, axiom in edges:
+            if level[dst] < level[src] + step:
+                level[dst] = level[src] + step
+                changed = True
+                if level[dst] > len(derived):
+                    raise UnsupportedFeature(
+                        f"derived predicate {dst!r} depends negatively on itself (through "
+                        f"{src!r}): the rules are not stratified", axiom.span)
+        if not changed:
+            break
+    return level
+
+
+def instantiate_adl(domain: Domain, problem: Problem, lift, typing, objects_of,
+                    ground_operators, cost_of) -> tuple[GroundTask, dict]:
+    """The ground task of an ADL problem (see the module docstring).  ``lift``,
+    ``typing``, ``ground_operators`` and ``cost_of`` are the STRIPS path's
+    helpers; returns the task and figures for the instantiation report."""
+    pieces = normalise(domain)
+    derived_preds = {a.predicate for a in domain.axioms}
+    changed = set(derived_preds)
+    for p in pieces:
+        changed.update(a.predicate for a in (*p.schema.add, *p.schema.delete))
+    used = set(changed)
+    for p in pieces:
+        for lit in p.conjunct.literals:
+            used.add(lit.atom.predicate if isinstance(lit, Not) else lit.predicate)
+        for cx in p.conjunct.complex:
+            used.update(a.predicate for a, _ in atoms_with_polarity(cx))
+    used.update(a.predicate for a in problem.init)
+    used.update(a.predicate for a, _ in atoms_with_polarity(problem.goal))
+    used.discard("=")
+    static_preds = frozenset(used - changed)
+    added = set(derived_preds)
+    for p in pieces:
+        added.update(a.predicate for a in p.schema.add)
+    complete_preds = frozenset(used - added)
+
+    kept = []
+    for p in pieces:
+        p.lifted = lift(p.schema, typing, static_preds)
+        if p.lifted is not None:
+            kept.append(p)
+    init_atoms = [(a.predicate, *(t.name for t in a.args)) for a in problem.init]
+    result = explore([p.lifted for p in kept], init_atoms, static_preds, complete_preds)
+    static_init = {a for a in init_atoms if a[0] in static_preds}
+    facts = sorted(a for a in result.atoms)
+    fact_id = {a: i for i, a in enumerate(facts)}
+    level = strata(domain)
+    stratum_of = {fact_id[a]: level[a[0]] for a in facts if a[0] in derived_preds}
+    grounder = FormulaGrounder(fact_id, static_init, static_preds, objects_of, stratum_of,
+                               len(facts))
+    found = dict(zip(map(id, kept), result.actions))
+    use_costs = domain.uses_costs and problem.metric is not None
+
+    # Operators, then their conditional effects.
+    ops_of: dict[int, dict[tuple, list]] = {}
+    operators: list[Operator] = []
+    for index, p in enumerate(pieces):
+        if p.kind != "action" or p.lifted is None:
+            continue
+        table = ops_of[index] = {}
+        for op in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
+                                   simplify=False):
+            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, op.args))
+            if lits is None:
+                continue
+            pre = set(op.pre) | lits[0]
+            pre_neg = set(op.pre_neg) | lits[1]
+            if pre & pre_neg:
+                continue
+            cost = cost_of(p.source, op.args, problem) if use_costs else 1
+            table[op.args] = [op.replace(args=op.args[:p.visible], pre=tuple(sorted(pre)),
+                                         pre_neg=tuple(sorted(pre_neg)), cost=cost), []]
+    n_effects = 0
+    for p in pieces:
+        if p.kind != "effect" or p.lifted is None or p.owner not in ops_of:
+            continue
+        table = ops_of[p.owner]
+        for eff in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
+                                    simplify=False):
+            entry = table.get(eff.args[:p.visible])
+            if entry is None:
+                continue
+            op = entry[0]
+            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, eff.args))
+            if lits is None:
+                continue
+            pre = (set(eff.pre) | lits[0]) - set(op.pre)
+            pre_neg = (set(eff.pre_neg) | lits[1]) - set(op.pre_neg)
+            if pre & pre_neg or pre & set(op.pre_neg) or pre_neg & set(op.pre):
+                continue  # never fires
+            if not eff.add and not eff.delete:
+                continue
+            if not pre and not pre_neg:  # fires whenever the operator applies
+                entry[0] = op.replace(add=tuple(sorted({*op.add, *eff.add})),
+                                      delete=tuple(sorted({*op.delete, *eff.delete})))
+                continue
+            entry[1].append(CondEffect(tuple(sorted(pre)), tuple(sorted(pre_neg)), eff.add,
+                                       eff.delete))
+    for table in ops_of.values():
+        for op, effects in table.values():
+            effects = tuple(dict.fromkeys(effects))
+            add = set(op.add)
+            if not effects:
+                add -= set(op.pre)  # already true (no conditional delete can interfere)
+            delete = set(op.delete) - set(op.add)
+            if not add and not delete and not effects:
+                continue
+            n_effects += len(effects)
+            operators.append(op.replace(add=tuple(sorted(add)), delete=tuple(sorted(delete)),
+                                        effects=effects))
+
+    # Rules.
+    axioms: list[Axiom] = []
+    for p in pieces:
+        if p.kind != "rule" or p.lifted is None:
+            continue
+        for rule in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
+                                     simplify=False):
+            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, rule.args))
+            if lits is None:
+                continue
+            pos = set(rule.pre) | lits[0]
+            neg = set(rule.pre_neg) | lits[1]
+            for head in rule.add:
+                if head in pos:
+                    continue  # p <- p, ...: adds nothing
+                axioms.append(Axiom(head, tuple(sorted(pos)), tuple(sorted(neg)),
+                                    stratum_of[head]))
+
+    # Goal.
+    goal_gf = grounder.ground(nnf(problem.goal), {})
+    goal_lits = grounder.literals(goal_gf) if goal_gf != FALSE else None
+    all_facts = facts + grounder.aux_facts
+    if goal_lits is None:  # statically false or unreachable
+        all_facts.append(GOAL_FACT)
+        goal, goal_neg = (len(all_facts) - 1,), ()
+    else:
+        goal, goal_neg = tuple(sorted(goal_lits[0])), tuple(sorted(goal_lits[1]))
+    axioms.extend(grounder.axioms)
+    axioms = list(dict.fromkeys(axioms))
+    axioms.sort(key=lambda a: (a.stratum, a.head, a.body, a.body_neg))
+    derived = tuple(sorted({*stratum_of, *(len(facts) + i for i in range(len(grounder.aux_facts)))}))
+    init = 0
+    for a in init_atoms:
+        f = fact_id.get(a)
+        if f is not None and a[0] not in derived_preds:
+            init |= 1 << f
+    task = GroundTask(
+        facts=tuple(all_facts), operators=tuple(operators), init=init, goal=goal,
+        goal_neg=goal_neg, unit_cost=all(o.cost == 1 for o in operators), name=problem.name,
+        axioms=tuple(axioms), derived=derived)
+    figures = {"conditional_effects": n_effects, "axioms": len(axioms),
+               "derived_facts": len(derived), "auxiliary_facts": len(grounder.aux_facts),
+               "reachable_operators": len(operators)}
+    return task, figures
+
+
+def _binding(params, args) -> dict:
+    return {p.name: a for p, a in zip(params, args)}
