@@ -223,31 +223,13 @@ class GroundTask:
 
 
 def _derive_function(task: GroundTask):
-    """``state -> state`` with the derived facts recomputed: derived bits
-    cleared, then each stratum's rules applied until nothing changes."""
+    """The task's compiled axiom evaluation (``ocplan.task.axioms``), made once."""
     fn = task.__dict__.get("_derive")
-    if fn is not None:
-        return fn
-    layers: dict[int, list] = {}
-    for ax in task.axioms:
-        layers.setdefault(ax.stratum, []).append((mask(ax.body), mask(ax.body_neg), 1 << ax.head))
-    strata = [layers[k] for k in sorted(layers)]
-    keep = ~mask(task.derived)
+    if fn is None:
+        from ocplan.task.axioms import derive_function
 
-    def derive(state: State, strata=strata, keep=keep) -> State:
-        s = state & keep
-        for rules in strata:
-            changed = True
-            while changed:
-                changed = False
-                for body, neg, head in rules:
-                    if not s & head and (s & body) == body and not s & neg:
-                        s |= head
-                        changed = True
-        return s
-
-    task.__dict__["_derive"] = derive
-    return derive
+        fn = task.__dict__["_derive"] = derive_function(task.axioms, task.derived)
+    return fn
 
 
 def _adl_step_function(task: GroundTask):
