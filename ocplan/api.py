@@ -36,11 +36,12 @@ class SolveResult(MutableRecord):
     """What ``solve`` returns.  ``bool(result)`` is True when a plan was found."""
 
     __slots__ = ("status", "plan", "domain_file", "problem_file", "config", "statistics",
-                 "unit_cost")
+                 "unit_cost", "warnings")
 
     def __init__(self, status: Status, plan: Plan | None, domain_file: str | None,
                  problem_file: str | None, config: dict[str, Any],
-                 statistics: dict[str, Any] | None = None, unit_cost: bool = True) -> None:
+                 statistics: dict[str, Any] | None = None, unit_cost: bool = True,
+                 warnings: tuple[str, ...] = ()) -> None:
         self.status = status
         self.plan = plan
         self.domain_file = domain_file
@@ -48,6 +49,7 @@ class SolveResult(MutableRecord):
         self.config = config
         self.statistics = {} if statistics is None else statistics
         self.unit_cost = unit_cost
+        self.warnings = warnings  # "FILE:LINE:COL: warning: ..." from the front end
 
     def __bool__(self) -> bool:
         return self.plan is not None
@@ -71,6 +73,7 @@ class SolveResult(MutableRecord):
             "problem": self.problem_file,
             "config": self.config,
             "statistics": self.statistics,
+            "warnings": list(self.warnings),
         }
 
 
@@ -237,4 +240,4 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     if result.config.get("weight") not in (None, 1, 1.0):
         config["weight"] = result.config["weight"]
     return SolveResult(result.status, plan, domain_file, problem_file, config,
-                       statistics, task.unit_cost)
+                       statistics, task.unit_cost, (*dom.warnings, *prob.warnings))

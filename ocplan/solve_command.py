@@ -97,6 +97,8 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
                            progress=progress, eliminate=not raw_plan)
     finally:
         progress.close()
+    if result.warnings and not quiet:
+        sys.stderr.write("".join(w + "\n" for w in result.warnings))
     verdict = None
     if do_validate and result.plan is not None:
         from ocplan.validate import validate_solution
