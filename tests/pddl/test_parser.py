@@ -197,3 +197,69 @@ RANDOM_DOMAIN = parse_domain("(define (domain d) (:predicates (p ?x ?y) (q ?x ?y
 def test_problem_round_trip(text):
     p = parse_problem(text, "r", RANDOM_DOMAIN)
     assert parse_problem(write_problem(p), "r", RANDOM_DOMAIN) == p
+
+
+# --- requirements are declarations; constructs are refused where used -------------
+
+def test_every_requirement_is_a_declaration_and_unknown_ones_warn():
+    d = parse_domain("(define (domain d) (:requirements :adl :derived-predicates :fluents "
+                     ":durative-actions :frobnicate) (:predicates (p)) "
+                     "(:action a :effect (p)))", "d.pddl")
+    assert d.schemas[0].add == (ast.Atom("p"),)
+    assert d.warnings == ("d.pddl:1:87: warning: in domain 'd', :requirements: unknown "
+                          "requirement :frobnicate (ignored)",)
+
+
+def test_problem_naming_another_domain_warns():
+    d = parse_domain("(define (domain d) (:predicates (p)))", "d.pddl")
+    p = parse_problem("(define (problem x) (:domain other) (:goal (p)))", "p.pddl", d)
+    assert p.warnings == ("p.pddl:1:21: warning: in problem 'x': the problem names domain "
+                          "'other', but the domain is 'd'",)
+
+
+@pytest.mark.parametrize("text,fragment,where", [
+    ("(:durative-action a :parameters () :duration (= ?duration 1) :condition () :effect ())",
+     ":durative-action is not supported", "d.pddl:1:55"),
+    ("(:action a :effect (and (p) (assign (f) 2)))", "(assign ...) changes a numeric fluent",
+     "d.pddl:1:83"),
+    ("(:action a :precondition (> (f) 1) :effect (p))", "numeric expression (> ...)",
+     "d.pddl:1:80"),
+    ("(:action a :effect (probabilistic 0.5 (p)))", "(probabilistic ...) is not supported",
+     "d.pddl:1:74"),
+])
+def test_unsupported_constructs_are_refused_where_used(text, fragment, where):
+    with pytest.raises(UnsupportedFeature) as info:
+        parse_domain("(define (domain d) (:predicates (p)) (:functions (f)) " + text + ")",
+                     "d.pddl")
+    assert fragment in str(info.value) and str(info.value).startswith(where), str(info.value)
+
+
+def test_timed_initial_literal_is_refused_but_an_at_predicate_is_not():
+    d = parse_domain("(define (domain d) (:predicates (at ?x) (p)))", "d.pddl")
+    p = parse_problem("(define (problem x) (:domain d) (:objects a) (:init (at a)) "
+                      "(:goal (at a)))", "p.pddl", d)
+    assert p.init == (ast.Atom("at", (ast.Constant("a"),)),)
+    assert parse_problem("(define (problem x) (:domain d) (:objects a) (:init (at a)) "
+                         "(:goal (at a)))", "p.pddl").init == p.init
+    with pytest.raises(UnsupportedFeature, match="timed initial literals"):
+        parse_problem("(define (problem x) (:domain d) (:init (at 10 (p))) (:goal (p)))",
+                      "p.pddl")
+
+
+def test_adl_round_trip_and_structure():
+    text = """(define (domain adl) (:requirements :adl :derived-predicates)
+      (:types t) (:predicates (p ?x - t) (q ?x - t) (r) (d ?x - t))
+      (:derived (d ?x - t) (or (p ?x) (exists (?y - t) (and (q ?y) (not (= ?x ?y))))))
+      (:action a :parameters (?x - t)
+        :precondition (and (imply (p ?x) (r)) (forall (?y - t) (not (and (p ?y) (q ?y)))))
+        :effect (and (r) (forall (?y - t) (when (p ?y) (and (q ?y) (not (p ?y))))))))"""
+    d = parse_domain(text, "d.pddl")
+    (axiom,) = d.axioms
+    assert isinstance(axiom.body, ast.Or)
+    pre = d.schemas[0].pre
+    assert isinstance(pre.parts[0], ast.Imply) and isinstance(pre.parts[1], ast.ForAll)
+    assert isinstance(pre.parts[1].body, ast.Negation)
+    (effect,) = d.schemas[0].effects
+    assert [p.name for p in effect.params] == ["y"]
+    assert effect.add == (ast.Atom("q", (ast.Variable("y"),)),)
+    assert not d.is_strips()
