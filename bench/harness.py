@@ -6,6 +6,7 @@ Standard library only: the harness must not depend on the code it measures.
 """
 from __future__ import annotations
 
+import csv
 import json
 import os
 import re
@@ -14,6 +15,7 @@ import signal
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -22,7 +24,10 @@ from typing import Callable
 
 BENCH_DIR = Path(__file__).resolve().parent
 REPO_DIR = BENCH_DIR.parent
-IPC_DIR = Path(os.environ.get("OCPLAN_IPC_DIR", "/work/shared/benchmarks/ipc"))
+# the repository's copy of the IPC set (byte-for-byte the shared benchmarks/ipc);
+# OCPLAN_IPC_DIR overrides it
+IPC_DIR = Path(os.environ.get("OCPLAN_IPC_DIR", str(REPO_DIR / "tests" / "data" / "ipc")))
+ADL_DIR = REPO_DIR / "tests" / "data" / "adl"      # the 53 ADL problems (shared benchmarks/adl)
 VENV = Path(os.environ.get("OCPLAN_VENV", "/work/venv"))
 PYTHON = VENV / "bin" / "python"
 OCPLAN = VENV / "bin" / "ocplan"
@@ -317,6 +322,11 @@ def builtin_configs() -> dict[str, Config]:
                   "Fast Downward lazy GBFS + hFF, preferred operators"),
         fd_config("fd-astar-lmcut", ["--search", "astar(lmcut())"],
                   "Fast Downward A* + LM-cut"),
+        ocplan_config("ocplan-optimal", None, None,
+                      "ocplan --optimal (A* + LM-cut, symmetry; A* + hmax on ADL tasks)",
+                      ("--optimal",)),
+        fd_config("fd-astar-blind", ["--search", "astar(blind())"], "Fast Downward A* + blind"),
+        fd_config("fd-astar-hmax", ["--search", "astar(hmax())"], "Fast Downward A* + hmax"),
     ]
     return {c.name: c for c in cfgs}
 
@@ -355,22 +365,33 @@ def ocplan_validate_available() -> bool:
 
 def validate_with_ocplan(plan: Path, domain: Path, problem: Path) -> tuple[bool | None, str]:
     """``ocplan validate --json``: (True/False, reason), or (None, why) if it could not judge."""
+    ok, reason, _ = ocplan_validate_json(plan, domain, problem)
+    return ok, reason
+
+
+def ocplan_validate_json(plan: Path, domain: Path, problem: Path
+                         ) -> tuple[bool | None, str, dict]:
+    """``ocplan validate --json``: (exit code 0?, reason, the "symbolic" object),
+    or (None, why, {}) if it could not judge (exit code other than 0 or 1)."""
     try:
         r = subprocess.run([str(OCPLAN), "validate", str(plan), "--domain", str(domain),
                             "--problem", str(problem), "--json"],
                            capture_output=True, text=True, timeout=120)
     except subprocess.TimeoutExpired:
-        return None, "ocplan validate timed out"
+        return None, "ocplan validate timed out", {}
     if r.returncode not in (0, 1):
-        return None, f"ocplan validate exit {r.returncode}: {_first_line(r.stderr)}"
+        return None, f"ocplan validate exit {r.returncode}: {_first_line(r.stderr)}", {}
     reason = ""
+    sym: dict = {}
     try:
         data = json.loads(r.stdout)
         sym = data.get("symbolic") or {}
         reason = str(sym.get("reason") or "")
+        if r.returncode != 0 and sym.get("message"):
+            reason = f"{reason}: {sym['message']}" if reason else str(sym["message"])
     except json.JSONDecodeError:
         pass
-    return r.returncode == 0, reason
+    return r.returncode == 0, reason, sym
 
 
 def validate_with_plancheck(plan: Path, domain: Path, problem: Path) -> tuple[bool | None, str]:
@@ -385,6 +406,255 @@ def validate_with_plancheck(plan: Path, domain: Path, problem: Path) -> tuple[bo
     except plancheck.CheckError as e:
         return None, f"plancheck: {e}"
     return v.valid, v.reason
+
+
+# --------------------------------------------------------------------------- benchmark runs and result rows
+# (shared by run_ipc.py and run_adl.py; each adds its own validator columns)
+
+BASE_FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length",
+               "cost", "expansions", "valid", "cpu_s", "peak_rss_mb", "exit_code",
+               "instantiate_s", "search_s", "operators"]
+RUN_FIELDS = ["note", "run", "hashseed"]
+
+PlanCheck = Callable[[dict, Path, Problem], None]
+"""``check(row, plan, problem)``: fills plan_length, cost (if missing), valid and
+the script's validator columns of a solved run's row (plan is still in the
+run's temporary directory)."""
+
+
+def select_problems(problems: list[Problem], domains: str | None = None,
+                    names: str | None = None, first: int | None = None) -> list[Problem]:
+    """The ``--domains a,b``, ``--problems p01,p02`` and ``--first N`` filters;
+    ValueError for an unknown domain or an empty selection."""
+    if domains:
+        want = {d.strip() for d in domains.split(",")}
+        unknown = want - {p.domain_name for p in problems}
+        if unknown:
+            raise ValueError(f"unknown domain(s): {', '.join(sorted(unknown))}")
+        problems = [p for p in problems if p.domain_name in want]
+    if names:
+        want = {p.strip() for p in names.split(",")}
+        problems = [p for p in problems if p.name in want]
+    if first:
+        problems = [p for p in problems if int(p.name[1:]) <= first]
+    if not problems:
+        raise ValueError("no problem matches the filters")
+    return problems
+
+
+def plan_suffix(run: int) -> str:
+    return "" if run == 1 else f"-r{run}"
+
+
+def add_note(row: dict, text: str) -> None:
+    row["note"] = (row.get("note", "") + f"; {text}").lstrip("; ")
+
+
+def combine_verdicts(verdicts: list[bool | None]) -> str:
+    """The ``valid`` column from the checkers' verdicts (None: could not judge)."""
+    judged = [v for v in verdicts if v is not None]
+    if not judged:
+        return "unchecked"
+    if all(judged):
+        return "yes"
+    return "no" if not any(judged) else "disagree"
+
+
+def run_one(cfg: Config, prob: Problem, time_limit: float, grace: float,
+            env: dict[str, str], plans_dir: Path, check: PlanCheck | None,
+            run: int = 1) -> dict:
+    """One measured run in a private temporary directory: the CSV row (base
+    columns, note, run, hashseed); a plan found is copied to
+    ``plans_dir/CONFIG/DOMAIN-PROBLEM[-rK].plan`` and passed to ``check``."""
+    with tempfile.TemporaryDirectory(prefix="ocplan-bench-") as tmp:
+        work = Path(tmp)
+        dom, pfile = fresh_copy(prob, work)
+        files = RunFiles(work, dom, pfile, work / "plan.txt", time_limit)
+        m = run_measured(cfg.argv(files), work, time_limit + grace, env)
+        out = cfg.interpret(m, files)
+        if out.status == "solved" and m.wall_s > time_limit:
+            out = Outcome("timeout", note=f"finished after the limit ({m.wall_s:.2f} s)")
+        row = {"planner": cfg.planner, "config": cfg.name, "domain": prob.domain_name,
+               "problem": prob.name, "status": out.status, "wall_s": f"{m.wall_s:.3f}",
+               "plan_length": "", "cost": "" if out.cost is None else out.cost,
+               "expansions": "" if out.expansions is None else out.expansions,
+               "valid": "", "cpu_s": f"{m.cpu_s:.3f}", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
+               "exit_code": "" if m.returncode is None else m.returncode,
+               "instantiate_s": out.extra.get("instantiate_s") or "",
+               "search_s": out.extra.get("search_s") or "",
+               "operators": out.extra.get("operators") or "",
+               "note": out.note, "run": run, "hashseed": env.get("PYTHONHASHSEED", "")}
+        if out.status == "solved" and out.plan_file is not None:
+            plan_copy = plans_dir / cfg.name / \
+                f"{prob.domain_name}-{prob.name}{plan_suffix(run)}.plan"
+            plan_copy.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(out.plan_file, plan_copy)
+            if check is not None:
+                check(row, out.plan_file, prob)
+        elif out.status == "solved":
+            row["valid"] = "no-plan-file"
+    return row
+
+
+def run_all(configs: list[Config], problems: list[Problem], out: Path, fields: list[str],
+            check: PlanCheck | None, time_limit: float, grace: float = 1.0,
+            repeat: int = 1, hashseed: str | None = None, resume: bool = False) -> Path:
+    """Every configuration on every problem, sequentially, the configurations
+    back to back per problem (so load on the machine hits them alike), ``repeat``
+    runs each (run k with ``PYTHONHASHSEED=k-1`` unless ``hashseed`` fixes it);
+    rows are appended to ``out/results.csv`` as they finish (``resume`` keeps
+    the file and skips the runs in it).  Returns the CSV's path."""
+    csv_path = out / "results.csv"
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    if hashseed is not None:
+        env["PYTHONHASHSEED"] = hashseed
+    done: set[tuple[str, str, str, int]] = set()
+    if resume:
+        done = {(r["config"], r["domain"], r["problem"], int(r.get("run") or 1))
+                for r in read_rows(csv_path)}
+    elif csv_path.exists():
+        csv_path.unlink()
+    new_file = not csv_path.exists()
+    with open(csv_path, "a", newline="") as fcsv:
+        writer = csv.DictWriter(fcsv, fieldnames=fields, restval="", extrasaction="ignore")
+        if new_file:
+            writer.writeheader()
+        total = len(problems) * len(configs) * repeat
+        i = 0
+        for prob in problems:
+            for cfg in configs:
+                for run in range(1, repeat + 1):
+                    i += 1
+                    if (cfg.name, prob.domain_name, prob.name, run) in done:
+                        continue
+                    run_env = env
+                    if repeat > 1 and hashseed is None:
+                        run_env = dict(env, PYTHONHASHSEED=str(run - 1))
+                    row = run_one(cfg, prob, time_limit, grace, run_env, out / "plans", check,
+                                  run)
+                    writer.writerow(row)
+                    fcsv.flush()
+                    print_row(i, total, cfg.name, prob.key, row)
+    return csv_path
+
+
+def print_row(i: int, total: int, config: str, key: str, row: dict) -> None:
+    run = f" run {row['run']}" if int(row["run"]) > 1 else ""
+    print(f"[{i}/{total}] {config:22s} {key:32s} {row['status']:11s} "
+          f"{float(row['wall_s']):7.2f} s  len {row['plan_length'] or '-':>4} "
+          f"exp {row['expansions'] or '-':>8}  valid {row['valid'] or '-'}{run}"
+          + (f"  [{row['note'][:60]}]" if row['note'] else ""), flush=True)
+
+
+def read_rows(csv_path: Path) -> list[dict]:
+    if not csv_path.exists():
+        return []
+    with open(csv_path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def write_rows(csv_path: Path, rows: list[dict], fields: list[str]) -> None:
+    """Rewrite a results CSV atomically (``--revalidate``)."""
+    tmp = csv_path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, restval="", extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(csv_path)
+
+
+def median_runs(rows: list[dict]) -> list[dict]:
+    """One row per (config, problem): with ``--repeat``, the run of median wall
+    time (the lower median for an even count), so its status, plan length and
+    expansions belong together; its ``valid`` is the worst verdict of all the
+    solved runs, so an invalid plan in any run shows; ``runs`` says how many
+    runs there were and how many solved."""
+    groups: dict[tuple[str, str, str], list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["config"], r["domain"], r["problem"]), []).append(r)
+    out = []
+    for runs in groups.values():
+        runs = sorted(runs, key=lambda r: float(r["wall_s"]))
+        row = dict(runs[(len(runs) - 1) // 2])
+        verdicts = [r["valid"] for r in runs if r["status"] == "solved"]
+        bad = [v for v in verdicts if v not in ("yes", "")]
+        if row["status"] == "solved" and bad:
+            row["valid"] = bad[0]
+        row["runs"] = f"{sum(r['status'] == 'solved' for r in runs)}/{len(runs)}"
+        out.append(row)
+    return out
+
+
+# ---- summary pieces
+
+INVALID = ("no", "disagree", "no-plan-file")
+
+
+def fmt(x: float | None, digits: int = 2) -> str:
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+def solved(r: dict | None) -> bool:
+    return r is not None and r["status"] == "solved"
+
+
+def wall(r: dict) -> float:
+    return float(r["wall_s"])
+
+
+def wall_ratios(by: dict, num: str, den: str,
+                subset: list[tuple[str, str]]) -> tuple[list[float], int]:
+    """Sorted wall(num) / wall(den) where den solved, and how many of those num
+    left unsolved (they count with their wall time, the limit)."""
+    ratios = []
+    unsolved = 0
+    for d, p in subset:
+        a, b = by.get((num, d, p)), by.get((den, d, p))
+        if a is None or b is None or not solved(b):
+            continue
+        if not solved(a):
+            unsolved += 1
+        ratios.append(wall(a) / wall(b))
+    return sorted(ratios), unsolved
+
+
+def config_table(rows: list[dict], configs: list[str]) -> list[str]:
+    """Markdown lines: per configuration solved, valid and invalid plans, median
+    wall time, plan length and expansions, and the status counts."""
+    md = ["| config | problems | solved | valid plans | invalid | median wall s (solved) "
+          "| median wall s (all runs) | median plan length | median expansions | statuses |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
+    for c in configs:
+        rs = [r for r in rows if r["config"] == c]
+        sol = [r for r in rs if solved(r)]
+        valid = sum(r["valid"] == "yes" for r in sol)
+        invalid = sum(r["valid"] in INVALID for r in sol)
+        lengths = [float(r["plan_length"]) for r in sol if r["plan_length"]]
+        exps = [float(r["expansions"]) for r in sol if r["expansions"]]
+        counts: dict[str, int] = {}
+        for r in rs:
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+        st = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        md.append(f"| {c} | {len(rs)} | {len(sol)}/{len(rs)} | {valid} | {invalid} | "
+                  f"{fmt(median([wall(r) for r in sol]))} | "
+                  f"{fmt(median([wall(r) for r in rs]))} | "
+                  f"{fmt(median(lengths), 0)} | {fmt(median(exps), 0)} | {st} |")
+    return md
+
+
+def coverage_table(by: dict, configs: list[str], problems: list[tuple[str, str]]) -> list[str]:
+    """Markdown lines: solved problems per domain and configuration, and the total."""
+    domains = sorted({d for d, _ in problems})
+    md = ["| domain | problems | " + " | ".join(configs) + " |",
+          "|---|---|" + "---|" * len(configs)]
+    for d in domains:
+        ps = [p for p in problems if p[0] == d]
+        cells = [str(sum(solved(by.get((c, d, p))) for _, p in ps)) for c in configs]
+        md.append(f"| {d} | {len(ps)} | " + " | ".join(cells) + " |")
+    totals = [str(sum(solved(by.get((c, d, p))) for d, p in problems)) for c in configs]
+    md.append(f"| **total** | {len(problems)} | " + " | ".join(totals) + " |")
+    return md
 
 
 # --------------------------------------------------------------------------- small helpers

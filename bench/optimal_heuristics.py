@@ -21,10 +21,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from harness import write_report  # noqa: E402
+from harness import IPC_DIR, write_report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-IPC = Path("/work/shared/benchmarks/ipc")
+IPC = IPC_DIR  # tests/data/ipc of the repository, or $OCPLAN_IPC_DIR
 CONFIGS = ("plain-lmcut", "orbit-lmcut", "orbit-blind", "optimal")
 PROBLEMS = (
     "blocks/p03 blocks/p04 childsnack-opt14-strips/p01 depot/p02 depot/p03 driverlog/p03 "

@@ -16,12 +16,8 @@ See bench/README.md.
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime as _dt
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -29,31 +25,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import harness  # noqa: E402
 import plancheck  # noqa: E402
 
-FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length", "cost",
-          "expansions", "valid", "cpu_s", "peak_rss_mb", "exit_code", "instantiate_s", "search_s",
-          "operators", "valid_plancheck", "valid_ocplan", "note", "run", "hashseed"]
-
-
-def median_runs(rows: list[dict]) -> list[dict]:
-    """One row per (config, problem): with ``--repeat``, the run of median wall
-    time (the lower median for an even count), so its status, plan length and
-    expansions belong together; its ``valid`` is the worst verdict of all the
-    solved runs, so an invalid plan in any run shows; ``runs`` says how many
-    runs there were and how many solved."""
-    groups: dict[tuple[str, str, str], list[dict]] = {}
-    for r in rows:
-        groups.setdefault((r["config"], r["domain"], r["problem"]), []).append(r)
-    out = []
-    for runs in groups.values():
-        runs = sorted(runs, key=lambda r: float(r["wall_s"]))
-        row = dict(runs[(len(runs) - 1) // 2])
-        verdicts = [r["valid"] for r in runs if r["status"] == "solved"]
-        bad = [v for v in verdicts if v not in ("yes", "")]
-        if row["status"] == "solved" and bad:
-            row["valid"] = bad[0]
-        row["runs"] = f"{sum(r['status'] == 'solved' for r in runs)}/{len(runs)}"
-        out.append(row)
-    return out
+FIELDS = harness.BASE_FIELDS + ["valid_plancheck", "valid_ocplan"] + harness.RUN_FIELDS
+median_runs = harness.median_runs
+read_rows = harness.read_rows
+solved = harness.solved
+wall = harness.wall
+wall_ratios = harness.wall_ratios
 
 
 # --------------------------------------------------------------------------- running
@@ -61,33 +38,11 @@ def median_runs(rows: list[dict]) -> list[dict]:
 def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace: float,
             env: dict[str, str], plans_dir: Path, use_ocplan_validate: bool,
             run: int = 1, plan_suffix: str = "") -> dict:
-    with tempfile.TemporaryDirectory(prefix="ocplan-bench-") as tmp:
-        work = Path(tmp)
-        dom, pfile = harness.fresh_copy(prob, work)
-        files = harness.RunFiles(work, dom, pfile, work / "plan.txt", time_limit)
-        m = harness.run_measured(cfg.argv(files), work, time_limit + grace, env)
-        out = cfg.interpret(m, files)
-        if out.status == "solved" and m.wall_s > time_limit:
-            out = harness.Outcome("timeout", note=f"finished after the limit ({m.wall_s:.2f} s)")
-        row = {"planner": cfg.planner, "config": cfg.name, "domain": prob.domain_name,
-               "problem": prob.name, "status": out.status, "wall_s": f"{m.wall_s:.3f}",
-               "plan_length": "", "cost": "" if out.cost is None else out.cost,
-               "expansions": "" if out.expansions is None else out.expansions,
-               "valid": "", "cpu_s": f"{m.cpu_s:.3f}", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
-               "exit_code": "" if m.returncode is None else m.returncode,
-               "instantiate_s": out.extra.get("instantiate_s") or "",
-               "search_s": out.extra.get("search_s") or "",
-               "operators": out.extra.get("operators") or "",
-               "valid_plancheck": "", "valid_ocplan": "", "note": out.note,
-               "run": run, "hashseed": env.get("PYTHONHASHSEED", "")}
-        if out.status == "solved" and out.plan_file is not None:
-            plan_copy = plans_dir / cfg.name / f"{prob.domain_name}-{prob.name}{plan_suffix}.plan"
-            plan_copy.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(out.plan_file, plan_copy)
-            _validate(row, out.plan_file, prob, use_ocplan_validate)
-        elif out.status == "solved":
-            row["valid"] = "no-plan-file"
-    return row
+    """One run (harness.run_one) with this script's plan checks."""
+    def check(row: dict, plan: Path, p: harness.Problem) -> None:
+        row["valid_plancheck"] = row["valid_ocplan"] = ""
+        _validate(row, plan, p, use_ocplan_validate)
+    return harness.run_one(cfg, prob, time_limit, grace, env, plans_dir, check, run)
 
 
 def _validate(row: dict, plan: Path, prob: harness.Problem, use_ocplan_validate: bool) -> None:
@@ -124,25 +79,9 @@ def _validate(row: dict, plan: Path, prob: harness.Problem, use_ocplan_validate:
         row["valid"] = "disagree"
 
 
-def read_rows(csv_path: Path) -> list[dict]:
-    if not csv_path.exists():
-        return []
-    with open(csv_path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
 # --------------------------------------------------------------------------- summary
 
-def _f(x: float | None, digits: int = 2) -> str:
-    return "-" if x is None else f"{x:.{digits}f}"
-
-
-def solved(r: dict | None) -> bool:
-    return r is not None and r["status"] == "solved"
-
-
-def wall(r: dict) -> float:
-    return float(r["wall_s"])
+_f = harness.fmt
 
 
 def slow_for_pyperplan(by: dict, problems: list[tuple[str, str]]) -> list[tuple[str, str]]:
@@ -150,22 +89,6 @@ def slow_for_pyperplan(by: dict, problems: list[tuple[str, str]]) -> list[tuple[
     return [(d, p) for d, p in problems
             if solved(by.get(("pyperplan-gbfs-hff", d, p)))
             and wall(by[("pyperplan-gbfs-hff", d, p)]) >= 1.0]
-
-
-def wall_ratios(by: dict, num: str, den: str,
-                subset: list[tuple[str, str]]) -> tuple[list[float], int]:
-    """Sorted wall(num) / wall(den) where den solved, and how many of those num
-    left unsolved (they count with their wall time, the limit)."""
-    ratios = []
-    unsolved = 0
-    for d, p in subset:
-        a, b = by.get((num, d, p)), by.get((den, d, p))
-        if a is None or b is None or not solved(b):
-            continue
-        if not solved(a):
-            unsolved += 1
-        ratios.append(wall(a) / wall(b))
-    return sorted(ratios), unsolved
 
 
 def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str, list[str]]:
@@ -177,39 +100,11 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
     configs = list(dict.fromkeys(r["config"] for r in rows))
     by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
     problems = sorted({(r["domain"], r["problem"]) for r in rows})
-    domains = sorted({d for d, _ in problems})
     md = list(header)
 
-    md += ["", "## Per configuration", "",
-           "| config | problems | solved | valid plans | invalid | median wall s (solved) "
-           "| median wall s (all runs) | median plan length | median expansions | statuses |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
-    for c in configs:
-        rs = [r for r in rows if r["config"] == c]
-        sol = [r for r in rs if solved(r)]
-        valid = sum(r["valid"] == "yes" for r in sol)
-        invalid = sum(r["valid"] in ("no", "disagree", "no-plan-file") for r in sol)
-        lengths = [float(r["plan_length"]) for r in sol if r["plan_length"]]
-        exps = [float(r["expansions"]) for r in sol if r["expansions"]]
-        counts: dict[str, int] = {}
-        for r in rs:
-            counts[r["status"]] = counts.get(r["status"], 0) + 1
-        st = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
-        md.append(f"| {c} | {len(rs)} | {len(sol)}/{len(rs)} | {valid} | {invalid} | "
-                  f"{_f(harness.median([wall(r) for r in sol]))} | "
-                  f"{_f(harness.median([wall(r) for r in rs]))} | "
-                  f"{_f(harness.median(lengths), 0)} | {_f(harness.median(exps), 0)} | {st} |")
-
-    md += ["", "## Coverage per domain (solved problems)", "",
-           "| domain | problems | " + " | ".join(configs) + " |",
-           "|---|---|" + "---|" * len(configs)]
-    for d in domains:
-        ps = [p for p in problems if p[0] == d]
-        cells = [str(sum(solved(by.get((c, d, p)))
-                         for _, p in ps)) for c in configs]
-        md.append(f"| {d} | {len(ps)} | " + " | ".join(cells) + " |")
-    totals = [str(sum(solved(by.get((c, d, p))) for d, p in problems)) for c in configs]
-    md.append(f"| **total** | {len(problems)} | " + " | ".join(totals) + " |")
+    md += ["", "## Per configuration", ""] + harness.config_table(rows, configs)
+    md += ["", "## Coverage per domain (solved problems)", ""] + \
+        harness.coverage_table(by, configs, problems)
 
     # ---- headline ratios
     head: list[str] = []
@@ -358,7 +253,7 @@ def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int
         if r["status"] != "solved":
             continue
         plan = out / "plans" / r["config"] / \
-            f"{r['domain']}-{r['problem']}{_plan_suffix(int(r.get('run') or 1))}.plan"
+            f"{r['domain']}-{r['problem']}{harness.plan_suffix(int(r.get('run') or 1))}.plan"
         prob = index.get(f"{r['domain']}/{r['problem']}")
         if prob is None or not plan.exists():
             continue
@@ -367,12 +262,7 @@ def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int
         r["valid_plancheck"] = r["valid_ocplan"] = ""
         _validate(r, plan, prob, use_val)
         checked += 1
-    tmp = csv_path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-    tmp.replace(csv_path)
+    harness.write_rows(csv_path, rows, FIELDS)
     header_path = out / "header.md"
     header = header_path.read_text().splitlines() if header_path.exists() else \
         ["# IPC benchmark summary"]
@@ -386,10 +276,6 @@ def revalidate(out: Path, ipc_dir: Path, n_total: int, want_ocplan: bool) -> int
     print(f"re-checked {checked} plans with {validators}")
     print("\n".join(head))
     return 0
-
-
-def _plan_suffix(run: int) -> str:
-    return "" if run == 1 else f"-r{run}"
 
 
 # --------------------------------------------------------------------------- main
@@ -462,27 +348,13 @@ def main(argv: list[str] | None = None) -> int:
         if not ok:
             print(f"error: {cfg.name}: {where} not found", file=sys.stderr)
             return 2
-    problems = all_problems
-    if args.domains:
-        want = {d.strip() for d in args.domains.split(",")}
-        unknown = want - {p.domain_name for p in problems}
-        if unknown:
-            print(f"error: unknown domain(s): {', '.join(sorted(unknown))}", file=sys.stderr)
-            return 2
-        problems = [p for p in problems if p.domain_name in want]
-    if args.problems:
-        want = {p.strip() for p in args.problems.split(",")}
-        problems = [p for p in problems if p.name in want]
-    if args.first:
-        problems = [p for p in problems if int(p.name[1:]) <= args.first]
-    if not problems:
-        print("error: no problem matches the filters", file=sys.stderr)
+    try:
+        problems = harness.select_problems(all_problems, args.domains, args.problems, args.first)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
         return 2
 
     out.mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ)
-    if args.hashseed is not None:
-        env["PYTHONHASHSEED"] = args.hashseed
     use_val = not args.no_ocplan_validate and harness.ocplan_validate_available()
     validators = "bench/plancheck.py" + (" and `ocplan validate`" if use_val else
                                          " only (`ocplan validate` not available)")
@@ -504,34 +376,11 @@ def main(argv: list[str] | None = None) -> int:
               f"- ocplan code: {harness.code_version()} at start"]
     (out / "header.md").write_text("\n".join(header) + "\n")
 
-    done: set[tuple[str, str, str]] = set()
-    if args.resume:
-        done = {(r["config"], r["domain"], r["problem"], int(r.get("run") or 1))
-                for r in read_rows(csv_path)}
-    elif csv_path.exists():
-        csv_path.unlink()
-    new_file = not csv_path.exists()
-    plans_dir = out / "plans"
-    with open(csv_path, "a", newline="") as fcsv:
-        writer = csv.DictWriter(fcsv, fieldnames=FIELDS)
-        if new_file:
-            writer.writeheader()
-        total = len(problems) * len(configs) * args.repeat
-        i = 0
-        for prob in problems:
-            for cfg in configs:
-                for run in range(1, args.repeat + 1):
-                    i += 1
-                    if (cfg.name, prob.domain_name, prob.name, run) in done:
-                        continue
-                    run_env = env
-                    if args.repeat > 1 and args.hashseed is None:
-                        run_env = dict(env, PYTHONHASHSEED=str(run - 1))
-                    row = run_one(cfg, prob, args.time_limit, args.grace, run_env, plans_dir,
-                                  use_val, run, _plan_suffix(run))
-                    writer.writerow(row)
-                    fcsv.flush()
-                    _print_row(i, total, cfg.name, prob.key, row)
+    def check(row: dict, plan: Path, prob: harness.Problem) -> None:
+        _validate(row, plan, prob, use_val)
+
+    harness.run_all(configs, problems, out, FIELDS, check, args.time_limit, args.grace,
+                    args.repeat, args.hashseed, args.resume)
 
     rows = read_rows(csv_path)
     text, head = summarize(rows, n_total, header)
@@ -540,14 +389,6 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(head))
     print(f"\nwrote {csv_path} and {out / 'summary.md'}")
     return 0
-
-
-def _print_row(i: int, total: int, config: str, key: str, row: dict) -> None:
-    run = f" run {row['run']}" if int(row["run"]) > 1 else ""
-    print(f"[{i}/{total}] {config:22s} {key:32s} {row['status']:11s} "
-          f"{float(row['wall_s']):7.2f} s  len {row['plan_length'] or '-':>4} "
-          f"exp {row['expansions'] or '-':>8}  valid {row['valid'] or '-'}{run}"
-          + (f"  [{row['note'][:60]}]" if row['note'] else ""), flush=True)
 
 
 if __name__ == "__main__":
