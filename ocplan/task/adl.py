@@ -114,144 +114,133 @@ def instantiate_adl(domain: Domain, problem: Problem, lift, typing, objects_of,
     ``typing``, ``ground_operators`` and ``cost_of`` are the STRIPS path's
     helpers; returns the task and figures for the instantiation report."""
     pieces = normalise(domain)
-    derived_preds = {a.predicate for a in domain.axioms}
-    changed = set(derived_preds)
-    for p in pieces:
-        changed.update(a.predicate for a in (*p.schema.add, *p.schema.delete))
-    used = set(changed)
-    for p in pieces:
-        for lit in p.conjunct.literals:
-            used.add(lit.atom.predicate if isinstance(lit, Not) else lit.predicate)
-        for cx in p.conjunct.complex:
-            used.update(a.predicate for a, _ in atoms_with_polarity(cx))
-    used.update(a.predicate for a in problem.init)
-    used.update(a.predicate for a, _ in atoms_with_polarity(problem.goal))
-    used.discard("=")
-    static_preds = frozenset(used - changed)
-    added = set(derived_preds)
-    for p in pieces:
-        added.update(a.predicate for a in p.schema.add)
-    complete_preds = frozenset(used - added)
-
-    kept = []
-    for p in pieces:
-        p.lifted = lift(p.schema, typing, static_preds)
-        if p.lifted is not None:
-            kept.append(p)
+    derived_preds = frozenset(a.predicate for a in domain.axioms)
+    static_preds, complete_preds = _predicate_kinds(pieces, problem, derived_preds)
+    kept = [p for p in pieces if _lifted(p, lift, typing, static_preds) is not None]
     init_atoms = [(a.predicate, *(t.name for t in a.args)) for a in problem.init]
     result = explore([p.lifted for p in kept], init_atoms, static_preds, complete_preds)
-    static_init = {a for a in init_atoms if a[0] in static_preds}
-    facts = sorted(a for a in result.atoms)
+    facts = sorted(result.atoms)
     fact_id = {a: i for i, a in enumerate(facts)}
     level = strata(domain)
     stratum_of = {fact_id[a]: level[a[0]] for a in facts if a[0] in derived_preds}
-    grounder = FormulaGrounder(fact_id, static_init, static_preds, objects_of, stratum_of,
-                               len(facts))
+    grounder = FormulaGrounder(fact_id, {a for a in init_atoms if a[0] in static_preds},
+                               static_preds, objects_of, stratum_of, len(facts))
     found = dict(zip(map(id, kept), result.actions))
+
+    def ground(kind):
+        """(piece index, piece, ground action, positive, negative conditions) of
+        each ground action of the pieces of ``kind`` whose complex parts can hold."""
+        for index, p in enumerate(pieces):
+            if p.kind != kind or p.lifted is None:
+                continue
+            for g in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
+                                      simplify=False):
+                lits = grounder.conjunction(p.conjunct.complex,
+                                            _binding(p.schema.params, g.args))
+                if lits is not None:
+                    yield index, p, g, set(g.pre) | lits[0], set(g.pre_neg) | lits[1]
+
     use_costs = domain.uses_costs and problem.metric is not None
-
-    # Operators, then their conditional effects.
-    ops_of: dict[int, dict[tuple, list]] = {}
-    operators: list[Operator] = []
-    for index, p in enumerate(pieces):
-        if p.kind != "action" or p.lifted is None:
-            continue
-        table = ops_of[index] = {}
-        for op in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
-                                   simplify=False):
-            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, op.args))
-            if lits is None:
-                continue
-            pre = set(op.pre) | lits[0]
-            pre_neg = set(op.pre_neg) | lits[1]
-            if pre & pre_neg:
-                continue
-            cost = cost_of(p.source, op.args, problem) if use_costs else 1
-            table[op.args] = [op.replace(args=op.args[:p.visible], pre=tuple(sorted(pre)),
-                                         pre_neg=tuple(sorted(pre_neg)), cost=cost), []]
-    n_effects = 0
-    for p in pieces:
-        if p.kind != "effect" or p.lifted is None or p.owner not in ops_of:
-            continue
-        table = ops_of[p.owner]
-        for eff in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
-                                    simplify=False):
-            entry = table.get(eff.args[:p.visible])
-            if entry is None:
-                continue
-            op = entry[0]
-            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, eff.args))
-            if lits is None:
-                continue
-            pre = (set(eff.pre) | lits[0]) - set(op.pre)
-            pre_neg = (set(eff.pre_neg) | lits[1]) - set(op.pre_neg)
-            if pre & pre_neg or pre & set(op.pre_neg) or pre_neg & set(op.pre):
-                continue  # never fires
-            if not eff.add and not eff.delete:
-                continue
-            if not pre and not pre_neg:  # fires whenever the operator applies
-                entry[0] = op.replace(add=tuple(sorted({*op.add, *eff.add})),
-                                      delete=tuple(sorted({*op.delete, *eff.delete})))
-                continue
-            entry[1].append(CondEffect(tuple(sorted(pre)), tuple(sorted(pre_neg)), eff.add,
-                                       eff.delete))
-    for table in ops_of.values():
-        for op, effects in table.values():
-            effects = tuple(dict.fromkeys(effects))
-            add = set(op.add)
-            if not effects:
-                add -= set(op.pre)  # already true (no conditional delete can interfere)
-            delete = set(op.delete) - set(op.add)
-            if not add and not delete and not effects:
-                continue
-            n_effects += len(effects)
-            operators.append(op.replace(add=tuple(sorted(add)), delete=tuple(sorted(delete)),
-                                        effects=effects))
-
-    # Rules.
-    axioms: list[Axiom] = []
-    for p in pieces:
-        if p.kind != "rule" or p.lifted is None:
-            continue
-        for rule in ground_operators(p.lifted, found[id(p)], static_preds, fact_id, 1,
-                                     simplify=False):
-            lits = grounder.conjunction(p.conjunct.complex, _binding(p.schema.params, rule.args))
-            if lits is None:
-                continue
-            pos = set(rule.pre) | lits[0]
-            neg = set(rule.pre_neg) | lits[1]
-            for head in rule.add:
-                if head in pos:
-                    continue  # p <- p, ...: adds nothing
-                axioms.append(Axiom(head, tuple(sorted(pos)), tuple(sorted(neg)),
-                                    stratum_of[head]))
-
-    # Goal.
-    goal_gf = grounder.ground(nnf(problem.goal), {})
-    goal_lits = grounder.literals(goal_gf) if goal_gf != FALSE else None
+    operators = _operators(ground, lambda p, args: cost_of(p.source, args, problem)
+                           if use_costs else 1)
+    axioms = [Axiom(head, tuple(sorted(pos)), tuple(sorted(neg)), stratum_of[head])
+              for _, _, rule, pos, neg in ground("rule")
+              for head in rule.add if head not in pos]  # p <- p, ...: adds nothing
+    goal, goal_neg = _goal(grounder, problem)
     all_facts = facts + grounder.aux_facts
-    if goal_lits is None:  # statically false or unreachable
+    if goal is None:  # statically false or unreachable: a goal fact nothing adds
         all_facts.append(GOAL_FACT)
         goal, goal_neg = (len(all_facts) - 1,), ()
-    else:
-        goal, goal_neg = tuple(sorted(goal_lits[0])), tuple(sorted(goal_lits[1]))
-    axioms.extend(grounder.axioms)
-    axioms = list(dict.fromkeys(axioms))
-    axioms.sort(key=lambda a: (a.stratum, a.head, a.body, a.body_neg))
-    derived = tuple(sorted({*stratum_of, *(len(facts) + i for i in range(len(grounder.aux_facts)))}))
+    axioms = sorted(dict.fromkeys(axioms + grounder.axioms),
+                    key=lambda a: (a.stratum, a.head, a.body, a.body_neg))
+    derived = tuple(sorted({*stratum_of, *range(len(facts), len(facts) + len(grounder.aux_facts))}))
     init = 0
     for a in init_atoms:
         f = fact_id.get(a)
-        if f is not None and a[0] not in derived_preds:
+        if f is not None:
             init |= 1 << f
     task = GroundTask(
         facts=tuple(all_facts), operators=tuple(operators), init=init, goal=goal,
         goal_neg=goal_neg, unit_cost=all(o.cost == 1 for o in operators), name=problem.name,
         axioms=tuple(axioms), derived=derived)
-    figures = {"conditional_effects": n_effects, "axioms": len(axioms),
-               "derived_facts": len(derived), "auxiliary_facts": len(grounder.aux_facts),
-               "reachable_operators": len(operators)}
+    figures = {"conditional_effects": sum(len(o.effects) for o in operators),
+               "axioms": len(axioms), "derived_facts": len(derived),
+               "auxiliary_facts": len(grounder.aux_facts), "reachable_operators": len(operators)}
     return task, figures
+
+
+def _predicate_kinds(pieces: list[_Piece], problem: Problem,
+                     derived_preds: frozenset) -> tuple[frozenset, frozenset]:
+    """(static predicates: in no effect and not derived; complete ones: in no
+    add effect and not derived, all their atoms are known from the init)."""
+    changed = set(derived_preds)
+    added = set(derived_preds)
+    used = set()
+    for p in pieces:
+        changed.update(a.predicate for a in (*p.schema.add, *p.schema.delete))
+        added.update(a.predicate for a in p.schema.add)
+        used.update(lit.atom.predicate if isinstance(lit, Not) else lit.predicate
+                    for lit in p.conjunct.literals)
+        for cx in p.conjunct.complex:
+            used.update(a.predicate for a, _ in atoms_with_polarity(cx))
+    used |= changed
+    used.update(a.predicate for a in problem.init)
+    used.update(a.predicate for a, _ in atoms_with_polarity(problem.goal))
+    used.discard("=")
+    return frozenset(used - changed), frozenset(used - added)
+
+
+def _lifted(piece: _Piece, lift, typing, static_preds):
+    piece.lifted = lift(piece.schema, typing, static_preds)
+    return piece.lifted
+
+
+def _operators(ground, cost) -> list[Operator]:
+    """The ground operators, each with the conditional effects that extend its
+    binding; an effect without a condition of its own joins the unconditional
+    ones, one that can never fire is dropped."""
+    table: dict[tuple, list] = {}  # (action piece, all arguments) -> [operator, effects]
+    for index, p, op, pre, pre_neg in ground("action"):
+        if not pre & pre_neg:
+            table[index, op.args] = [op.replace(args=op.args[:p.visible],
+                                                pre=tuple(sorted(pre)),
+                                                pre_neg=tuple(sorted(pre_neg)),
+                                                cost=cost(p, op.args)), []]
+    for _, p, eff, pre, pre_neg in ground("effect"):
+        entry = table.get((p.owner, eff.args[:p.visible]))
+        if entry is None or not (eff.add or eff.delete):
+            continue
+        op = entry[0]
+        pre -= set(op.pre)
+        pre_neg -= set(op.pre_neg)
+        if pre & pre_neg or pre & set(op.pre_neg) or pre_neg & set(op.pre):
+            continue  # never fires
+        if not pre and not pre_neg:  # fires whenever the operator applies
+            entry[0] = op.replace(add=tuple(sorted({*op.add, *eff.add})),
+                                  delete=tuple(sorted({*op.delete, *eff.delete})))
+        else:
+            entry[1].append(CondEffect(tuple(sorted(pre)), tuple(sorted(pre_neg)), eff.add,
+                                       eff.delete))
+    operators = []
+    for op, effects in table.values():
+        effects = tuple(dict.fromkeys(effects))
+        add = set(op.add)
+        if not effects:
+            add -= set(op.pre)  # already true (no conditional delete can interfere)
+        delete = set(op.delete) - set(op.add)
+        if add or delete or effects:
+            operators.append(op.replace(add=tuple(sorted(add)), delete=tuple(sorted(delete)),
+                                        effects=effects))
+    return operators
+
+
+def _goal(grounder: FormulaGrounder, problem: Problem):
+    """(positive, negative) goal fact ids, or (None, None) when the goal can never hold."""
+    gf = grounder.ground(nnf(problem.goal), {})
+    lits = None if gf == FALSE else grounder.literals(gf)
+    if lits is None:
+        return None, None
+    return tuple(sorted(lits[0])), tuple(sorted(lits[1]))
 
 
 def _binding(params, args) -> dict:
