@@ -235,7 +235,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     for key in ("phase", "preferred"):
         if key in result.config:
             config[key] = result.config[key]
-    if getattr(task, "symmetry_info", None):
+    if task.symmetry_info:
         statistics.update(task.symmetry_info)
     if result.config.get("weight") not in (None, 1, 1.0):
         config["weight"] = result.config["weight"]

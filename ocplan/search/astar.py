@@ -20,14 +20,12 @@ from heapq import heappop, heappush
 from ocplan.search.budget import CHECK_MASK, EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import StateRegistry
+from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
-SID_BITS = 40
-H_BITS = 40
+H_BITS = 40  # h sits between f and the state id (ties on f: smaller h first)
 F_SHIFT = SID_BITS + H_BITS
-SID_MASK = (1 << SID_BITS) - 1
 
 
 def weight_fraction(weight: float) -> tuple[int, int]:

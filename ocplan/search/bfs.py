@@ -13,12 +13,9 @@ from heapq import heappop, heappush
 
 from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import StateRegistry
+from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
-
-SID_BITS = 40
-SID_MASK = (1 << SID_BITS) - 1
 
 
 def uniform_costs(task: GroundTask) -> bool:

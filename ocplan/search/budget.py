@@ -21,8 +21,11 @@ from ocplan.task.strips import GroundTask
 
 CHECK_EVERY = 256
 CHECK_MASK = CHECK_EVERY - 1
-# Searches with a heuristic also check every EVAL_CHECK_EVERY evaluations: one
-# LM-cut call can take milliseconds, and a clock read costs 0.1 us.
+# Searches with a heuristic also check every EVAL_CHECK_EVERY evaluations
+# (orbit A*: the clock only): one LM-cut call can take milliseconds, up to a
+# tenth of a second on the paper's tasks, and a clock read costs 0.1 us.  The
+# state cap of a policy's first phase is tested here too, so the value fixes
+# where that phase stops (expansion counts): change it only on purpose.
 EVAL_CHECK_EVERY = 32
 EVAL_CHECK_MASK = EVAL_CHECK_EVERY - 1
 

@@ -1,7 +1,7 @@
 """A* with orbit reduction: one state per orbit of the task's symmetry group.
 
 The task comes from ``ocplan.search.symmetry.symmetric_instantiate``: its
-``symmetry`` attribute gives, for every group element ``k``, a permutation of
+``symmetry`` field gives, for every group element ``k``, a permutation of
 the fact ids and of the operator ids.  Symmetric states have the same goal
 distance, so A* that keeps one state per orbit, with an admissible heuristic,
 still proves optimality.
@@ -29,11 +29,11 @@ from __future__ import annotations
 from heapq import heappop, heappush
 from itertools import repeat
 
-from ocplan.search.astar import F_SHIFT, SID_BITS, SID_MASK, astar_search
-from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
+from ocplan.search.astar import F_SHIFT, astar_search
+from ocplan.search.budget import CHECK_MASK, EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import check_plan
+from ocplan.search.space import SID_BITS, SID_MASK, check_plan
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.search.symmetry import TaskSymmetry
 from ocplan.task.strips import GroundTask
@@ -41,9 +41,6 @@ from ocplan.task.strips import GroundTask
 # An open state holds group-size * fact-bytes bytes of images, and every
 # operator two masks that wide; larger groups are cut down to a subgroup.
 MAX_IMAGE_BYTES = 4096
-# The budget is checked every CHECK_EVERY expansions and, because one LM-cut
-# evaluation can take a tenth of a second on big tasks, every 16 evaluations.
-EVAL_CHECK_MASK = 15
 
 
 class _WideLayout:
@@ -76,8 +73,8 @@ class _WideLayout:
 def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                        successors: SuccessorGenerator | None = None) -> SearchResult:
     """A* (weight 1) over orbits; plain A* when the task carries no symmetry."""
-    sym: TaskSymmetry | None = getattr(task, "symmetry", None)
-    info = dict(getattr(task, "symmetry_info", None) or {"symmetry_group": 1})
+    sym: TaskSymmetry | None = task.symmetry
+    info = dict(task.symmetry_info or {"symmetry_group": 1})
     if sym is None or sym.size <= 1:
         result = astar_search(task, heuristic, budget, 1.0, successors)
         result.stats.extra.update(info)
@@ -259,7 +256,7 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         result.stats.extra["lmcut_work"] = work
         return result
     if blind_states is None:
-        blind_states = BLIND_PLAIN_STATES if getattr(task, "symmetry", None) is None \
+        blind_states = BLIND_PLAIN_STATES if task.symmetry is None \
             else BLIND_REAL_STATES
     first = solve_task(task, search="astar", heuristic="blind",
                        time_limit=_remaining(time_limit, start),

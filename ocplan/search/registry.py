@@ -180,7 +180,7 @@ def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, wei
     # Each search module is imported when it runs, so start-up pays only for
     # the one a solve uses.
     if (search == "astar" and weight == 1 and h is not None
-            and getattr(task, "symmetry", None) is not None):
+            and task.symmetry is not None):
         # A task from ocplan.search.symmetry.symmetric_instantiate: one state per orbit.
         from ocplan.search.orbit import orbit_astar_search
 

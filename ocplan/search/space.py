@@ -4,11 +4,19 @@ A state id is an index into parallel lists: ``states[i]`` (the bitmask),
 ``g[i]``, ``parent[i]`` (-1 at the root) and ``via[i]`` (the operator that led
 there, -1 at the root).  ``index`` maps a state back to its id.  Searches bind
 these lists to local names and append to them directly in their loops.
+
+Open lists pack a state id into the low ``SID_BITS`` bits of an int key
+(``h << SID_BITS | id``, ...), so the heap compares plain ints, not tuples.
 """
 from __future__ import annotations
 
 from ocplan.search.result import Plan, PlanStep
 from ocplan.task.strips import GroundTask
+
+#: Bits of a state id in an open-list key: 2**40 states is far beyond what a
+#: pure-Python search can store, and h or g values above them stay exact.
+SID_BITS = 40
+SID_MASK = (1 << SID_BITS) - 1
 
 
 class StateRegistry:

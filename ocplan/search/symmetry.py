@@ -534,20 +534,17 @@ def symmetric_instantiate(domain: Domain, problem: Problem,
     The plain instantiation is kept when it is already closed (the usual case);
     otherwise reachability runs again from the union of the images of the
     initial state (``close_problem``) and the real initial state is put back.
-    The returned task has the real initial state; its ``symmetry`` attribute is a
+    The returned task has the real initial state; its ``symmetry`` field is a
     ``TaskSymmetry`` (None when the group is trivial) and ``symmetry_info`` a
-    dict for statistics.  Like ``ocplan.task.instantiate.instantiate`` it takes
+    dict for statistics (``GroundTask.with_symmetry``).  Like ``ocplan.task.instantiate.instantiate`` it takes
     the domain as the caller wants costs read (api applies the metric rule)."""
     from ocplan.pddl.ast import is_conjunction
     from ocplan.task.instantiate import instantiate
 
     t0 = time.perf_counter()
     if not (domain.is_strips() and is_conjunction(problem.goal)):
-        task = instantiate(domain, problem)
-        object.__setattr__(task, "symmetry", None)
-        object.__setattr__(task, "symmetry_info", {
+        return instantiate(domain, problem).with_symmetry(None, {
             "symmetry_group": 1, "symmetry_note": "not used: ADL task (STRIPS only)"})
-        return task
     group = find_object_symmetries(domain, problem, max_group)
     info = {"symmetry_group": group.size, "symmetry_full_group": group.full_group,
             "symmetry_detect_s": round(group.seconds, 6), "symmetry_note": group.note}
@@ -564,9 +561,7 @@ def symmetric_instantiate(domain: Domain, problem: Problem,
             info["symmetry_note"] += "; images missing from the task, symmetry unused"
             info["symmetry_group"] = 1
     info["symmetry_total_s"] = round(time.perf_counter() - t0, 6)
-    object.__setattr__(task, "symmetry", ground)
-    object.__setattr__(task, "symmetry_info", info)
-    return task
+    return task.with_symmetry(ground, info)
 
 
 def instantiate_init(closed: GroundTask, problem: Problem) -> GroundTask:
@@ -578,6 +573,4 @@ def instantiate_init(closed: GroundTask, problem: Problem) -> GroundTask:
         i = fact_id.get((a.predicate, *(t.name for t in a.args)))
         if i is not None:
             init |= 1 << i
-    task = closed.replace(init=init)
-    object.__setattr__(task, "stats", closed.stats)
-    return task
+    return closed.replace(init=init)  # keeps closed.stats

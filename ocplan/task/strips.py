@@ -90,9 +90,9 @@ class GroundTask:
     """A STRIPS task with deterministic fact and operator ids.
 
     Immutable.  Written by hand rather than as a record: it derives the masks
-    the hot loop reads, and keeps a ``__dict__`` so that
-    ``ocplan.search.symmetry`` can attach its ``symmetry`` attributes.
-    ``==`` compares the fields up to ``name`` (not ``stats`` or the masks)."""
+    the hot loop reads, and caches per-task tables in its ``__dict__``.
+    ``==`` compares the fields up to ``derived`` (not ``stats``, the symmetry
+    or the masks)."""
 
     facts: tuple[GroundAtom, ...]          # fact id = position
     operators: tuple[Operator, ...]        # operator id = position
@@ -117,6 +117,13 @@ class GroundTask:
     # None for STRIPS: then a step is (state & ~del_mask[o]) | add_mask[o].
     # Else finish_step(state, o, strips_successor) -> the real successor.
     finish_step: object
+    # Optional, set by ocplan.search.symmetry.symmetric_instantiate (for
+    # --optimal) through ``with_symmetry``: a TaskSymmetry (per group element,
+    # a permutation of the fact ids and of the operator ids), None when there is
+    # none or it was not looked for; ``symmetry_info`` its statistics (a dict),
+    # None when not looked for.  Orbit A* runs when ``symmetry`` is set.
+    symmetry: object
+    symmetry_info: dict | None
 
     _FIELDS = ("facts", "operators", "init", "goal", "goal_neg", "unit_cost", "name", "axioms",
                "derived", "stats")
@@ -125,8 +132,11 @@ class GroundTask:
     def __init__(self, facts: tuple[GroundAtom, ...], operators: tuple[Operator, ...],
                  init: State, goal: tuple[int, ...], goal_neg: tuple[int, ...] = (),
                  unit_cost: bool = True, name: str = "", axioms: tuple[Axiom, ...] = (),
-                 derived: tuple[int, ...] = (), stats: object = None) -> None:
+                 derived: tuple[int, ...] = (), stats: object = None,
+                 symmetry: object = None, symmetry_info: dict | None = None) -> None:
         set_ = object.__setattr__
+        set_(self, "symmetry", symmetry)
+        set_(self, "symmetry_info", symmetry_info)
         set_(self, "axioms", axioms)
         set_(self, "derived", derived)
         set_(self, "facts", facts)
@@ -172,11 +182,19 @@ class GroundTask:
         return f"GroundTask({parts})"
 
     def replace(self, **changes: Any) -> GroundTask:
-        """A new task with some fields changed (masks derived again); like
-        ``dataclasses.replace``, attributes outside the fields are not copied."""
+        """A new task with some fields changed (masks derived again).  The
+        symmetry is dropped unless given (``symmetry=``, ``symmetry_info=``): it
+        permutes fact and operator ids, which changed fields may renumber."""
         for f in self._FIELDS:
             changes.setdefault(f, getattr(self, f))
         return GroundTask(**changes)
+
+    def with_symmetry(self, symmetry: object, info: dict) -> GroundTask:
+        """This task carrying ``symmetry`` and its ``symmetry_info``; everything
+        else is shared (the masks are not derived again)."""
+        task = object.__new__(GroundTask)
+        task.__dict__.update(self.__dict__, symmetry=symmetry, symmetry_info=info)
+        return task
 
     @property
     def n_facts(self) -> int:
