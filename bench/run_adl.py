@@ -225,6 +225,13 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
             head.append(f"median wall ocplan-default / fd-lazy-hff = {med:.3f} over {len(ratios)}"
                         f" problems both solve (min {ratios[0]:.3f}, max {ratios[-1]:.3f}; "
                         f"target <= 0.5: {'MET' if med <= 0.5 else 'NOT MET'})")
+            cpu = sorted(float(by[("ocplan-default", d, p)]["cpu_s"]) /
+                         max(float(by[("fd-lazy-hff", d, p)]["cpu_s"]), 1e-3) for d, p in both
+                         if by[("ocplan-default", d, p)].get("cpu_s")
+                         and by[("fd-lazy-hff", d, p)].get("cpu_s"))
+            if cpu:
+                head.append(f"    the same with CPU time (user + system, steadier on a loaded "
+                            f"machine): median {harness.median(cpu):.3f}")
         per_domain = ["", "## ocplan-default against fd-lazy-hff per domain", "",
                       "Problems both solve; wall seconds are medians over them.", "",
                       "| domain | both solve | median ratio | min | max | ocplan wall s "
@@ -315,8 +322,12 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
 
     # plans failing a validator
     bad = [r for r in sol_rows if r.get("valid_ocplan") not in ("yes",)
-           or r.get("valid_up") not in ("yes", "n/a")]
+           or r.get("valid_up") not in ("yes", "n/a", "pending")]
+    pending = sum(r.get("valid_up") == "pending" for r in sol_rows)
     md += ["", "## Plans not accepted by a validator", ""]
+    if pending:
+        md += [f"{pending} plans still wait for unified-planning (`--revalidate` checks "
+               "them).", ""]
     if bad:
         md += ["| config | problem | ocplan validate | unified-planning | messages |",
                "|---|---|---|---|---|"]
@@ -325,8 +336,9 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
             md.append(f"| {r['config']} | {r['domain']}/{r['problem']} | {r['valid_ocplan']} "
                       f"| {r['valid_up']} | {msg[:200]} |")
     else:
-        md.append("None: every plan found passed `ocplan validate`, and unified-planning's "
-                  "PlanValidator wherever it can read the domain.")
+        md.append("None" + (" so far" if pending else "") + ": every plan found passed "
+                  "`ocplan validate`, and unified-planning's PlanValidator wherever it can "
+                  "read the domain.")
 
     # the two validators' costs
     cost_diff = [r for r in sol_rows if r.get("cost_ocplan_validate") not in ("", None)
