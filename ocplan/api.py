@@ -19,15 +19,7 @@ from ocplan.files import check_input_file
 from ocplan.library import library_domain_file
 from ocplan.records import MutableRecord
 from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_name
-from ocplan.search.result import Plan, SearchStats, Status
-
-#: The configuration used when nothing is asked for: fast, satisficing
-#: (lazy GBFS with hFF and preferred operators, the search's defaults).
-DEFAULT_SEARCH = "lazy_gbfs"
-#: ``--optimal`` runs ``ocplan.search.orbit.solve_optimal``: A* with symmetry
-#: reduction, LM-cut unless LM-cut is costly on the task (then blind first).
-#: With only a heuristic given, the search is A*.
-OPTIMAL_SEARCH = "astar"
+from ocplan.search.result import Plan, SearchResult, SearchStats, Status
 
 PathLike = str | os.PathLike  # a str or a pathlib.Path
 
@@ -145,10 +137,8 @@ def _unit_costs_without_metric(domain: ast.Domain, problem: ast.Problem) -> ast.
 
 def instantiate(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem):
     """Parse if needed and instantiate: returns the ground task."""
-    from ocplan.task.instantiate import instantiate as _instantiate
-
     dom, prob, _, _ = load(domain, problem)
-    return _instantiate(_unit_costs_without_metric(dom, prob), prob)
+    return _ground(dom, prob, symmetric=False)
 
 
 def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None = None, *,
@@ -160,13 +150,13 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     """Solve a planning problem.
 
     ``problem`` and ``domain`` are file paths or parsed ASTs; without ``domain``
-    the domain file is looked up as ``ocplan solve`` does.  Without
-    ``search``, ``heuristic``, ``weight`` and ``optimal``, the default
-    configuration runs (``ocplan.search.portfolio``: lazy GBFS + hFF, FF's
-    relaxed plans, then hadd supporters if the first phase stalls).  ``optimal=True``
-    picks an admissible configuration (A* with symmetry reduction; LM-cut, or
-    blind first where LM-cut is costly) unless ``search`` or ``heuristic`` say
-    otherwise.  The status says ``SOLVED_OPTIMALLY`` only
+    the domain file is looked up as ``ocplan solve`` does.  What runs is
+    decided by ``ocplan.search.policy.run_configuration``: without ``search``,
+    ``heuristic``, ``weight`` and ``optimal``, the default policy (lazy GBFS +
+    hFF, FF's relaxed plans, then hadd supporters if the first phase stalls);
+    ``optimal=True`` alone, the optimal policy (A* with symmetry reduction;
+    LM-cut, or blind first where LM-cut is costly; hmax on ADL tasks); else
+    the one search named.  The status says ``SOLVED_OPTIMALLY`` only
     when the configuration proves optimality.  A satisficing plan is shortened
     (greedy action elimination, then a shortest path through the states near
     the plan: ``ocplan.search.postprocess``) unless ``eliminate=False``.
@@ -174,51 +164,55 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     t0 = time.perf_counter()
     dom, prob, domain_file, problem_file = load(domain, problem)
     t1 = time.perf_counter()
-    from ocplan.search import solve_task
+    from ocplan.search.policy import run_configuration
 
+    # Structural symmetry (orbit search) pays off for optimal search only.
+    task = _ground(dom, prob, symmetric=optimal)
+    t2 = time.perf_counter()
+    result = run_configuration(
+        task, search, heuristic, weight, optimal,
+        time_limit=None if time_limit is None else max(0.0, time_limit - (t2 - t0)),
+        memory_limit_mb=memory_limit_mb, progress=progress)
+    plan = _postprocess(task, result) if eliminate else result.plan
+    t3 = time.perf_counter()
+    statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
+                  "search_s": round(t3 - t2, 6), "total_s": round(t3 - t0, 6),
+                  **_statistics(task, result)}
+    if result.plan is not None and len(result.plan) != len(plan):
+        statistics["plan_length_before_elimination"] = len(result.plan)
+    if task.symmetry_info:
+        statistics.update(task.symmetry_info)
+    return SolveResult(result.status, plan, domain_file, problem_file, _config(result),
+                       statistics, task.unit_cost, (*dom.warnings, *prob.warnings))
+
+
+def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool):
+    """The ground task; ``symmetric``: closed under the problem's structural
+    symmetries and carrying them (``GroundTask.symmetry``), so that orbit A*
+    stays complete."""
     lifted = _unit_costs_without_metric(dom, prob)
-    if optimal:
-        # Structural symmetry (orbit search) pays off for optimal search; the
-        # task is closed under the group so that orbit A* stays complete.
+    if symmetric:
         from ocplan.search.symmetry import symmetric_instantiate
 
-        task = symmetric_instantiate(lifted, prob)
-    else:
-        from ocplan.task.instantiate import instantiate as _instantiate
+        return symmetric_instantiate(lifted, prob)
+    from ocplan.task.instantiate import instantiate as _instantiate
 
-        task = _instantiate(lifted, prob)
-    t2 = time.perf_counter()
-    remaining = None if time_limit is None else max(0.0, time_limit - (t2 - t0))
-    if optimal and search is None and heuristic is None:
-        from ocplan.search.orbit import solve_optimal
+    return _instantiate(lifted, prob)
 
-        result = solve_optimal(task, time_limit=remaining, memory_limit_mb=memory_limit_mb,
-                               progress=progress)
-        search, heuristic = "astar", result.config.get("heuristic", "lmcut")
-    elif not optimal and search is None and heuristic is None and weight is None:
-        from ocplan.search.portfolio import solve_default
 
-        result = solve_default(task, time_limit=remaining, memory_limit_mb=memory_limit_mb,
-                               progress=progress)
-    else:
-        # A heuristic left open is the search's own default (hff, or lmcut for astar).
-        search = search or (OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH)
-        result = solve_task(task, search=search, heuristic=heuristic, weight=weight,
-                            time_limit=remaining, memory_limit_mb=memory_limit_mb,
-                            progress=progress)
-    plan = result.plan
-    raw_length = None if plan is None else len(plan)
-    if eliminate and plan is not None and result.status is not Status.SOLVED_OPTIMALLY:
-        from ocplan.search.postprocess import eliminate_actions
+def _postprocess(task, result: SearchResult) -> Plan | None:
+    """The plan, shortened unless proven optimal (``ocplan.search.postprocess``)."""
+    if result.plan is None or result.status is Status.SOLVED_OPTIMALLY:
+        return result.plan
+    from ocplan.search.postprocess import eliminate_actions
 
-        plan = eliminate_actions(task, plan)
-    t3 = time.perf_counter()
+    return eliminate_actions(task, result.plan)
+
+
+def _statistics(task, result: SearchResult) -> dict[str, Any]:
+    """The task's size and the search's counters (and its extra figures)."""
     stats: SearchStats = result.stats
-    statistics = {
-        "parse_s": round(t1 - t0, 6),
-        "instantiate_s": round(t2 - t1, 6),
-        "search_s": round(t3 - t2, 6),
-        "total_s": round(t3 - t0, 6),
+    return {
         "facts": len(task.facts),
         "operators": len(task.operators),
         **({"reachable_operators": task.stats.reachable_operators,
@@ -228,16 +222,16 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         "evaluated": stats.evaluated,
         **stats.extra,
     }
-    if raw_length is not None and raw_length != len(plan):
-        statistics["plan_length_before_elimination"] = raw_length
-    config = {"search": result.config.get("search", search),
-              "heuristic": result.config.get("heuristic", heuristic)}
+
+
+def _config(result: SearchResult) -> dict[str, Any]:
+    """What ran, as reported: search, heuristic, and phase, preferred and a
+    weight other than 1 where they apply."""
+    ran = result.config
+    config = {"search": ran.get("search"), "heuristic": ran.get("heuristic")}
     for key in ("phase", "preferred"):
-        if key in result.config:
-            config[key] = result.config[key]
-    if task.symmetry_info:
-        statistics.update(task.symmetry_info)
-    if result.config.get("weight") not in (None, 1, 1.0):
-        config["weight"] = result.config["weight"]
-    return SolveResult(result.status, plan, domain_file, problem_file, config,
-                       statistics, task.unit_cost, (*dom.warnings, *prob.warnings))
+        if key in ran:
+            config[key] = ran[key]
+    if ran.get("weight") not in (None, 1, 1.0):
+        config["weight"] = ran["weight"]
+    return config

@@ -28,6 +28,9 @@ CHECK_MASK = CHECK_EVERY - 1
 # where that phase stops (expansion counts): change it only on purpose.
 EVAL_CHECK_EVERY = 32
 EVAL_CHECK_MASK = EVAL_CHECK_EVERY - 1
+# The progress callback is called once per this many expansions (a power of
+# two, at least CHECK_EVERY): a few times a second in the fastest searches.
+DEFAULT_PROGRESS_INTERVAL = 1 << 14
 
 # ru_maxrss is in KiB on Linux and in bytes on macOS.
 _RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
@@ -40,11 +43,15 @@ def peak_rss_mb() -> float:
 
 
 class Budget:
-    """Limits of one search run.  ``start`` is taken when the budget is made."""
+    """Limits of one search run.  ``start`` is taken when the budget is made.
+    ``max_states`` caps the stored states; reaching it ends the search with the
+    internal ``Status.STATE_LIMIT`` (a policy's phase switch; ``solve_task``
+    reports it as MEMOUT)."""
 
     def __init__(self, time_limit: float | None = None, memory_limit_mb: float | None = None,
                  progress: ProgressCallback | None = None,
-                 progress_interval: int = 1 << 14, max_states: int | None = None) -> None:
+                 progress_interval: int = DEFAULT_PROGRESS_INTERVAL,
+                 max_states: int | None = None) -> None:
         self.start = time.perf_counter()
         self.deadline = self.start + time_limit if time_limit is not None else math.inf
         self.memory_limit_mb = memory_limit_mb
@@ -65,7 +72,7 @@ class Budget:
         if now >= self.deadline:
             return Status.TIMEOUT
         if self.max_states is not None and n_states > self.max_states:
-            return Status.MEMOUT
+            return Status.STATE_LIMIT
         if self.memory_limit_mb is not None and peak_rss_mb() > self.memory_limit_mb:
             return Status.MEMOUT
         if self.progress is not None and expanded >= self._next_progress:

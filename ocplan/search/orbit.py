@@ -16,8 +16,8 @@ looked up as it is, in one dict probe, and only a new child's images are
 computed.  The index holds as many entries as the stored orbits have real
 states: no more than plain A* would store to explore them.
 
-``solve_optimal`` is what ``--optimal`` runs: LM-cut or, where LM-cut is
-costly per state, blind search first (see its docstring).
+``--optimal`` runs it through ``ocplan.search.policy.solve_optimal`` (A* on a
+task with symmetry dispatches here: ``ocplan.search.registry``).
 
 The plan is rebuilt from the real initial state, step by step: from the real
 state, the first applicable operator of the right cost whose result lies in the
@@ -204,82 +204,3 @@ def _real_plan(task: GroundTask, succ, index: dict[int, int], parent: list[int],
     if not check_plan(task, plan):
         raise RuntimeError("orbit search: the rebuilt plan does not reach the goal")
     return plan
-
-
-# --------------------------------------------------------------------------- --optimal
-
-#: LM-cut is judged too costly per state when operators * h_LM-cut(init)
-#: reaches this: one evaluation runs about h(init) cut rounds over all
-#: operators.  Measured (bench/optimal_heuristics.py): paper-16 oc 146k and
-#: hybrid 30k, grid p01 24k, miconic p04 35k against at most 8k on the other
-#: 28 IPC problems tried, where LM-cut is the better choice.
-COSTLY_LMCUT_WORK = 15_000
-#: Real states (orbit members) the blind phase may cover before LM-cut takes
-#: over: 2^20 with symmetry (orbit search stores about 100 bytes per real
-#: state), 2^17 without (plain search is slower per state).
-BLIND_REAL_STATES = 1 << 20
-BLIND_PLAIN_STATES = 1 << 17
-
-
-def solve_optimal(task: GroundTask, time_limit: float | None = None,
-                  memory_limit_mb: float | None = None, progress=None,
-                  blind_states: int | None = None) -> SearchResult:
-    """What ``ocplan solve --optimal`` runs: A* with LM-cut (orbit A* when the
-    task carries symmetry), unless LM-cut is costly here (operators *
-    h_LM-cut(init) >= COSTLY_LMCUT_WORK): then A* with the blind heuristic
-    first, until it solves the task or has covered ``blind_states`` real
-    states, and A* with LM-cut for the rest of the time.  On paper-16 one
-    LM-cut call takes 0.04-0.2 s and its initial value is 7-8 of 16, so blind
-    search is ten times faster.  The choice depends on counts only
-    (deterministic)."""
-    import time
-
-    from ocplan.search.heuristics.base import INF as _INF
-    from ocplan.search.registry import make_heuristic, solve_task
-
-    start = time.perf_counter()
-    if task.is_adl:
-        # LM-cut and the orbit search assume STRIPS; hmax stays admissible
-        # with conditional effects and axioms relaxed (ocplan.search.heuristics.base).
-        result = solve_task(task, search="astar", heuristic="hmax",
-                            time_limit=_remaining(time_limit, start),
-                            memory_limit_mb=memory_limit_mb, progress=progress)
-        result.config["phase"] = "hmax (ADL task: LM-cut needs STRIPS)"
-        return result
-    h0 = make_heuristic("lmcut", task)(task.init)
-    work = len(task.operators) * h0
-    if h0 == _INF or work < COSTLY_LMCUT_WORK:
-        result = solve_task(task, search="astar", heuristic="lmcut",
-                            time_limit=_remaining(time_limit, start),
-                            memory_limit_mb=memory_limit_mb, progress=progress)
-        result.config["phase"] = "lmcut"
-        result.stats.extra["lmcut_work"] = work
-        return result
-    if blind_states is None:
-        blind_states = BLIND_PLAIN_STATES if task.symmetry is None \
-            else BLIND_REAL_STATES
-    first = solve_task(task, search="astar", heuristic="blind",
-                       time_limit=_remaining(time_limit, start),
-                       memory_limit_mb=memory_limit_mb, progress=progress,
-                       max_states=blind_states)
-    first.stats.extra["lmcut_work"] = work
-    extra = first.stats.extra
-    covered = extra.get("real_states", extra.get("states", 0))
-    if not (first.status is Status.MEMOUT and covered > blind_states):
-        first.config["phase"] = "blind"
-        return first
-    used = time.perf_counter() - start
-    second = solve_task(task, search="astar", heuristic="lmcut",
-                        time_limit=_remaining(time_limit, start),
-                        memory_limit_mb=memory_limit_mb, progress=progress)
-    second.config["phase"] = "lmcut after blind"
-    second.stats.extra.update(lmcut_work=work, blind_phase_expanded=first.stats.expanded,
-                              blind_phase_seconds=round(used, 6))
-    second.stats.search_seconds += used
-    return second
-
-
-def _remaining(time_limit: float | None, start: float) -> float | None:
-    import time
-
-    return None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))

@@ -10,10 +10,12 @@ import math
 import time
 TYPE_CHECKING = False
 if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
-    from typing import Any
+    from typing import Any, Callable
+
+    SearchRunner = Callable[..., SearchResult]  # (task, h, budget, weight, preferred, successors)
 
 from ocplan.errors import InputError
-from ocplan.search.budget import Budget, ProgressCallback
+from ocplan.search.budget import DEFAULT_PROGRESS_INTERVAL, Budget, ProgressCallback
 from ocplan.search.heuristics import (
     BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, Heuristic,
     HMaxHeuristic, LMCutHeuristic,
@@ -46,18 +48,21 @@ class HeuristicSpec:
 
 
 class SearchSpec:
-    """A search's name and declared properties.  ``optimality``: when a found
-    plan is proven optimal: "admissible" (weight 1 and an admissible
-    heuristic), "always", "uniform-cost" (all costs equal) or "never"."""
+    """A search's name, implementation and declared properties.  ``run(task,
+    heuristic, budget, weight, preferred, successors)`` runs it (the module is
+    imported then, so start-up pays only for the search a solve uses).
+    ``optimality``: when a found plan is proven optimal: "admissible" (weight
+    1 and an admissible heuristic), "always", "uniform-cost" (all costs equal)
+    or "never"."""
 
-    __slots__ = ("name", "description", "uses_heuristic", "default_heuristic",
+    __slots__ = ("name", "run", "description", "uses_heuristic", "default_heuristic",
                  "optimality", "default_weight", "default_preferred")
 
-    def __init__(self, name: str, description: str, uses_heuristic: bool,
+    def __init__(self, name: str, run: SearchRunner, description: str, uses_heuristic: bool,
                  default_heuristic: str | None, optimality: str,
                  default_weight: float | None = None,
                  default_preferred: bool | None = None) -> None:
-        self.name, self.description = name, description
+        self.name, self.run, self.description = name, run, description
         self.uses_heuristic, self.default_heuristic = uses_heuristic, default_heuristic
         self.optimality = optimality
         self.default_weight = default_weight        # only searches with a weight
@@ -75,23 +80,80 @@ HEURISTICS: dict[str, HeuristicSpec] = {
     )
 }
 
+
+# --------------------------------------------------------------------------- searches
+# Each takes (task, heuristic, budget, weight, preferred, successors) and
+# ignores what it does not use; its module is imported when it runs.
+
+def _lazy_gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
+    from ocplan.search.lazy import lazy_greedy_search
+
+    return lazy_greedy_search(task, h, budget, preferred, successors=successors)
+
+
+def _gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
+    from ocplan.search.gbfs import greedy_best_first_search
+
+    return greedy_best_first_search(task, h, budget, preferred, successors=successors)
+
+
+def _astar(task, h, budget, weight, preferred, successors) -> SearchResult:
+    if weight == 1 and task.symmetry is not None:
+        # A task from ocplan.search.symmetry.symmetric_instantiate: one state per orbit.
+        from ocplan.search.orbit import orbit_astar_search
+
+        return orbit_astar_search(task, h, budget, successors)
+    return _wastar(task, h, budget, weight, preferred, successors)
+
+
+def _wastar(task, h, budget, weight, preferred, successors) -> SearchResult:
+    if isinstance(h, BlindHeuristic):
+        # Blind A* orders by g (+ a constant off the goal): uniform-cost search
+        # is the same order without a heuristic call per state, and with equal
+        # positive costs breadth-first search is optimal too and needs no heap.
+        from ocplan.search.bfs import uniform_costs
+
+        blind = _bfs if uniform_costs(task) else _ucs
+        result = blind(task, None, budget, weight, preferred, successors)
+        result.stats.extra["algorithm"] = blind.__name__[1:]  # "bfs" or "ucs"
+        return result
+    from ocplan.search.astar import astar_search
+
+    return astar_search(task, h, budget, weight, successors)
+
+
+def _bfs(task, h, budget, weight, preferred, successors) -> SearchResult:
+    from ocplan.search.bfs import breadth_first_search
+
+    return breadth_first_search(task, budget, successors)
+
+
+def _ucs(task, h, budget, weight, preferred, successors) -> SearchResult:
+    from ocplan.search.bfs import uniform_cost_search
+
+    return uniform_cost_search(task, budget, successors)
+
+
 SEARCHES: dict[str, SearchSpec] = {
     spec.name: spec for spec in (
-        SearchSpec("lazy_gbfs", "lazy greedy best-first with preferred operators (default)",
+        SearchSpec("lazy_gbfs", _lazy_gbfs,
+                   "lazy greedy best-first with preferred operators (default)",
                    True, "hff", "never", default_preferred=True),
-        SearchSpec("gbfs", "eager greedy best-first", True, "hff", "never",
+        SearchSpec("gbfs", _gbfs, "eager greedy best-first", True, "hff", "never",
                    default_preferred=False),
-        SearchSpec("astar", "A* (weight 1) or weighted A* (f = g + w*h)", True, "lmcut",
-                   "admissible", default_weight=1.0),
-        SearchSpec("wastar", "weighted A*, default weight 5", True, "hff", "admissible",
-                   default_weight=5.0),
-        SearchSpec("bfs", "breadth-first search (blind)", False, None, "uniform-cost"),
-        SearchSpec("ucs", "uniform-cost search (blind, Dijkstra)", False, None, "always"),
+        SearchSpec("astar", _astar, "A* (weight 1) or weighted A* (f = g + w*h)", True,
+                   "lmcut", "admissible", default_weight=1.0),
+        SearchSpec("wastar", _wastar, "weighted A*, default weight 5", True, "hff",
+                   "admissible", default_weight=5.0),
+        SearchSpec("bfs", _bfs, "breadth-first search (blind)", False, None, "uniform-cost"),
+        SearchSpec("ucs", _ucs, "uniform-cost search (blind, Dijkstra)", False, None,
+                   "always"),
     )
 }
 
+#: The search ``solve_task`` runs when none is named, and the one of the
+#: default policy (ocplan.search.policy): lazy GBFS, satisficing and fast.
 DEFAULT_SEARCH = "lazy_gbfs"
-OPTIMAL_SEARCH = ("astar", "lmcut")  # what --optimal means
 
 
 def _names(table: dict) -> str:
@@ -108,7 +170,8 @@ def make_heuristic(name: str, task: GroundTask) -> Heuristic:
 def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | None = None,
                weight: float | None = None, preferred: bool | None = None,
                time_limit: float | None = None, memory_limit_mb: float | None = None,
-               progress: ProgressCallback | None = None, progress_interval: int = 1 << 14,
+               progress: ProgressCallback | None = None,
+               progress_interval: int = DEFAULT_PROGRESS_INTERVAL,
                max_states: int | None = None) -> SearchResult:
     """Search ``task`` with the named search and heuristic.
 
@@ -118,8 +181,22 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
     ``progress(info)`` (a dict: expanded, generated, evaluated, states, seconds)
     is called every ``progress_interval`` expansions (a power
     of two).  Limits cover the whole call, set-up included.  Bad names or values
-    raise ``InputError``.
+    raise ``InputError``.  Reaching ``max_states`` stored states is MEMOUT.
     """
+    result = run_search(task, search, heuristic, weight, preferred, time_limit,
+                        memory_limit_mb, progress, progress_interval, max_states)
+    if result.status is Status.STATE_LIMIT:  # to callers, a state cap is a memory limit
+        result.status = Status.MEMOUT
+    return result
+
+
+def run_search(task: GroundTask, search: str, heuristic: str | None, weight: float | None,
+               preferred: bool | None, time_limit: float | None,
+               memory_limit_mb: float | None, progress: ProgressCallback | None,
+               progress_interval: int, max_states: int | None) -> SearchResult:
+    """``solve_task`` for the policies (ocplan.search.policy), every argument
+    given: a ``max_states`` cap ends the search with the internal
+    ``Status.STATE_LIMIT``, on which a policy starts its next phase."""
     spec = SEARCHES.get(search)
     if spec is None:
         raise InputError(f"unknown search {search!r}; valid searches: {_names(SEARCHES)}")
@@ -164,7 +241,7 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
             result = SearchResult(Status.TIMEOUT, None,
                                   SearchStats(search_seconds=budget.elapsed()))
         else:
-            result = _run(search, task, h, budget, w, bool(pref), successors)
+            result = spec.run(task, h, budget, w, bool(pref), successors)
     except MemoryError:
         result = SearchResult(Status.MEMOUT, None,
                               SearchStats(search_seconds=budget.elapsed()))
@@ -173,46 +250,3 @@ def solve_task(task: GroundTask, search: str = DEFAULT_SEARCH, heuristic: str | 
     result.stats.extra.setdefault("successor_generator_seconds", t1 - t0)
     result.stats.extra.setdefault("heuristic_setup_seconds", t2 - t1)
     return result
-
-
-def _run(search: str, task: GroundTask, h: Heuristic | None, budget: Budget, weight: float,
-         preferred: bool, successors: SuccessorGenerator) -> SearchResult:
-    # Each search module is imported when it runs, so start-up pays only for
-    # the one a solve uses.
-    if (search == "astar" and weight == 1 and h is not None
-            and task.symmetry is not None):
-        # A task from ocplan.search.symmetry.symmetric_instantiate: one state per orbit.
-        from ocplan.search.orbit import orbit_astar_search
-
-        return orbit_astar_search(task, h, budget, successors)
-    if search in ("bfs", "ucs") or (search in ("astar", "wastar")
-                                    and isinstance(h, BlindHeuristic)):
-        from ocplan.search.bfs import breadth_first_search, uniform_cost_search, uniform_costs
-
-        if search == "bfs":
-            return breadth_first_search(task, budget, successors)
-        if search == "ucs":
-            return uniform_cost_search(task, budget, successors)
-        # Blind A* orders by g (+ a constant off the goal): uniform-cost search
-        # is the same order without a heuristic call per state, and with equal
-        # positive costs breadth-first search is optimal too and needs no heap.
-        if uniform_costs(task):
-            result = breadth_first_search(task, budget, successors)
-        else:
-            result = uniform_cost_search(task, budget, successors)
-        result.stats.extra["algorithm"] = "bfs" if uniform_costs(task) else "ucs"
-        return result
-    assert h is not None
-    if search in ("astar", "wastar"):
-        from ocplan.search.astar import astar_search
-
-        return astar_search(task, h, budget, weight, successors)
-    if search == "gbfs":
-        from ocplan.search.gbfs import greedy_best_first_search
-
-        return greedy_best_first_search(task, h, budget, preferred, successors=successors)
-    if search == "lazy_gbfs":
-        from ocplan.search.lazy import lazy_greedy_search
-
-        return lazy_greedy_search(task, h, budget, preferred, successors=successors)
-    raise AssertionError(f"search {search!r} in the table but not dispatched")

@@ -16,6 +16,10 @@ class Status(enum.Enum):
     UNSOLVED_INCOMPLETE = "unsolved"         # gave up without proof (e.g. dead ends pruned)
     TIMEOUT = "timeout"
     MEMOUT = "memout"
+    # Internal: a state cap (Budget.max_states) ended the search.  The policies
+    # (ocplan.search.policy) start their next phase on it and solve_task reports
+    # it as MEMOUT, so no user sees it (the CLI has no exit code for it).
+    STATE_LIMIT = "state-limit"
 
 
 class PlanStep(Record):

@@ -1,6 +1,6 @@
 """The default configuration: lazy GBFS + hFF, FF's relaxed plans, then hadd supporters."""
 from ocplan.search import Status
-from ocplan.search.portfolio import solve_default
+from ocplan.search.policy import solve_default
 
 from search_reference import replay
 from search_toytasks import counter_task, detour_task, grid_task
@@ -50,3 +50,34 @@ def test_api_default_is_the_portfolio_and_explicit_options_are_one_search(tmp_pa
     explicit = api.solve(tmp_path / "p.pddl", search="lazy_gbfs", heuristic="hff")
     assert "phase" not in explicit.config
     assert [str(s) for s in default.plan] == [str(s) for s in explicit.plan] == ["(a)"]
+
+
+def test_two_phases_report_each_phase_and_their_sum():
+    task = counter_task(9)
+    r = solve_default(task, ff_phase_states=100)
+    ff, hadd = r.stats.extra["phases"]
+    assert (ff["name"], hadd["name"]) == ("ff", "hadd")
+    assert ff["expanded"] == r.stats.extra["ff_phase_expanded"] > 0
+    for counter in ("expanded", "generated", "evaluated"):
+        assert getattr(r.stats, counter) == ff[counter] + hadd[counter]
+    assert r.stats.search_seconds >= ff["seconds"]
+
+
+def test_one_phase_is_listed_too():
+    r = solve_default(grid_task(5))
+    (only,) = r.stats.extra["phases"]
+    assert only["name"] == r.config["phase"] == "ff" and only["expanded"] == r.stats.expanded
+
+
+def test_the_state_cap_status_stays_inside_the_policies(monkeypatch):
+    from ocplan.search import policy, solve_task
+    from ocplan.solve_command import _STATUS_EXIT
+
+    # Every status but the internal one has an exit code.
+    assert {s.value for s in Status} - set(_STATUS_EXIT) == {Status.STATE_LIMIT.value}
+    task = counter_task(16)
+    assert solve_task(task, "bfs", max_states=300).status is Status.MEMOUT
+    monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)  # blind first, capped
+    capped = [solve_default(task, time_limit=0.2, ff_phase_states=50),
+              policy.solve_optimal(task, time_limit=0.2, blind_states=50)]
+    assert all(r.status is Status.TIMEOUT for r in capped)

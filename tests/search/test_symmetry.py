@@ -217,28 +217,31 @@ def test_plain_solve_does_not_import_networkx():
 
 
 def test_solve_optimal_picks_lmcut_unless_it_is_costly():
-    from ocplan.search import orbit
+    from ocplan.search import policy
 
     dom, prob = problem("gripper/p01.pddl")  # cheap LM-cut: straight to LM-cut
     task = symmetric_instantiate(dom, prob)
-    r = orbit.solve_optimal(task)
+    r = policy.solve_optimal(task)
     assert r.config["phase"] == "lmcut" and r.plan.cost == optimal_cost(dom, prob)
-    assert r.stats.extra["lmcut_work"] < orbit.COSTLY_LMCUT_WORK
+    assert r.stats.extra["lmcut_work"] < policy.COSTLY_LMCUT_WORK
 
 
 def test_solve_optimal_blind_phase_then_lmcut(monkeypatch):
-    from ocplan.search import orbit
+    from ocplan.search import policy
 
-    monkeypatch.setattr(orbit, "COSTLY_LMCUT_WORK", 0)  # treat LM-cut as costly
+    monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)  # treat LM-cut as costly
     dom, prob = problem("blocks/p02.pddl")  # no symmetry: the plain searches run
     task = symmetric_instantiate(dom, prob)
-    quick = orbit.solve_optimal(task)  # small space: blind A* finishes within its cap
+    quick = policy.solve_optimal(task)  # small space: blind A* finishes within its cap
     assert quick.config["phase"] == "blind" and quick.status is Status.SOLVED_OPTIMALLY
-    capped = orbit.solve_optimal(task, blind_states=300)  # checked every 256 expansions
+    capped = policy.solve_optimal(task, blind_states=300)  # checked every 256 expansions
     assert capped.config["phase"] == "lmcut after blind"
     assert capped.status is Status.SOLVED_OPTIMALLY
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
     assert capped.stats.extra["blind_phase_expanded"] > 0
+    blind, lmcut = capped.stats.extra["phases"]
+    assert (blind["name"], lmcut["name"]) == ("blind", "lmcut")
+    assert capped.stats.expanded == blind["expanded"] + lmcut["expanded"]
     assert_valid(dom, prob, task, capped)
 
 
@@ -252,3 +255,14 @@ def test_task_subgroup_keeps_matching_permutations():
     for k, p in enumerate(sub.objects.elements):
         assert sub.fact_perm[k] == full.fact_perm[index[p]]
         assert sub.op_perm[k] == full.op_perm[index[p]]
+
+
+def test_symmetry_is_a_declared_field_that_replace_drops():
+    dom, prob = problem("gripper/p01.pddl")
+    task = symmetric_instantiate(dom, prob)
+    assert task.symmetry is not None and task.symmetry_info["symmetry_group"] > 1
+    assert task.pre_mask is task.with_symmetry(None, {}).pre_mask  # shared, not derived again
+    plain = task.replace(init=task.init)
+    assert plain == task and plain.symmetry is None and plain.symmetry_info is None
+    kept = task.replace(symmetry=task.symmetry, symmetry_info=task.symmetry_info)
+    assert kept.symmetry is task.symmetry
