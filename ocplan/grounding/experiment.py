@@ -32,7 +32,7 @@ METHOD_LABELS = {"gmm": "GMM", "kde": "KDE"}
 # Tuned on the paper scenes (see the closing report); every value can be overridden.
 DEFAULT_GMM_PARAMS: dict[str, Any] = {"thr_dens": 5e-4, "sigma0": 0.05, "sigma_min": 0.005}
 DEFAULT_KDE_PARAMS: dict[str, Any] = {"sigma_min": 0.005}
-# n_c calibrated as the design note's §9 says (only V_z / n_c matters); V_z is the paper's.
+# n_c calibrated as docs/grounding.md says (only V_z / n_c matters); V_z is the paper's.
 DEFAULT_PREDICATE_PARAMS: dict[str, Any] = {"n_c": 0.005, "v_z": 1e-9, "thr_confidence": 0.7, "thr_prob": 0.8}
 CURVE_FIELDS = (
     "method",
@@ -178,6 +178,19 @@ def run_grounding_experiment(
     Result files that exist already are not replaced unless ``force``: the run
     stops before it starts, naming the file.
     """
+    _check_arguments(scenarios, sequences, methods)
+    settings = _settings(gmm_params, kde_params, predicate_params)
+    out_dir = _prepare_out_dir(out, methods, force)
+    scenes, truths = _labelled_scenes(seed, scenarios)
+    curves = _online_experiment(scenes, truths, methods, settings, seed, sequences, progress)
+    confusion, trained = _batch_experiment(scenes, truths, methods, settings, seed)
+    if progress:
+        progress(1)
+    files = _write_results(out_dir, curves, confusion, trained, methods, plot) if out_dir is not None else []
+    return GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, files, settings)
+
+
+def _check_arguments(scenarios: int, sequences: int, methods: Sequence[str]) -> None:
     if scenarios < 2:
         raise InputError("--scenarios must be at least 2")
     if sequences < 1:
@@ -185,35 +198,57 @@ def run_grounding_experiment(
     for m in methods:
         if m not in METHOD_LABELS:
             raise InputError(f"unknown method {m!r} (expected gmm or kde)")
+
+
+def _settings(gmm_params: Mapping[str, Any] | None, kde_params: Mapping[str, Any] | None,
+              predicate_params: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The default settings with the caller's overrides."""
     settings = _default_settings()
     settings["gmm_params"].update(gmm_params or {})
     settings["kde_params"].update(kde_params or {})
     settings["predicate_params"].update(predicate_params or {})
-    out_dir = Path(out) if out is not None else None
-    if out_dir is not None:
-        if out_dir.exists() and not out_dir.is_dir():
-            raise InputError("--out exists and is not a directory", source=str(out_dir))
-        if not force:
-            names = ["curves.csv", "curves.png", "confusion.csv", "confusion.md"]
-            names += [f"models-{m}.json" for m in methods]
-            for name in names:
-                if (out_dir / name).exists():
-                    raise InputError("exists from an earlier run; not overwritten (use --force)", source=str(out_dir / name))
-        try:
-            out_dir.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise InputError(f"cannot create the output directory: {e.strerror}", source=str(out_dir)) from None
+    return settings
 
+
+def _prepare_out_dir(out: str | Path | None, methods: Sequence[str], force: bool) -> Path | None:
+    """The output directory, created; refused when it would replace an earlier result."""
+    if out is None:
+        return None
+    out_dir = Path(out)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("--out exists and is not a directory", source=str(out_dir))
+    if not force:
+        names = ["curves.csv", "curves.png", "confusion.csv", "confusion.md"]
+        names += [f"models-{m}.json" for m in methods]
+        for name in names:
+            if (out_dir / name).exists():
+                raise InputError("exists from an earlier run; not overwritten (use --force)", source=str(out_dir / name))
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError(f"cannot create the output directory: {e.strerror}", source=str(out_dir)) from None
+    return out_dir
+
+
+def _labelled_scenes(seed: int, scenarios: int) -> tuple[list[Scene], list[dict[tuple[str, str, str], bool]]]:
+    """The random paper scenes, each with its position in ``meta["index"]``, and the
+    oracle's answers to every query of each (indexed alike)."""
     scenes = list(scene_stream("paper", seed, scenarios))
-    oracle = GeometricOracle()
-    truths = _truth_table(scenes, oracle)
+    truths = _truth_table(scenes, GeometricOracle())
+    scenes = [Scene(s.objects, dict(s.meta, index=i)) for i, s in enumerate(scenes)]
+    return scenes, truths
+
+
+def _online_experiment(scenes: Sequence[Scene], truths: Sequence[Mapping[tuple[str, str, str], bool]],
+                       methods: Sequence[str], settings: Mapping[str, Any], seed: int, sequences: int,
+                       progress: Callable[[int], None] | None) -> dict[str, MethodCurves]:
+    """Each method sees the scenes in the same ``sequences`` random orders, a fresh grounder per order."""
 
     def teacher(scene: Scene, predicate: str, a: str, b: str) -> bool:
         return truths[scene.meta["index"]][(predicate, a, b)]
 
-    scenes = [Scene(s.objects, dict(s.meta, index=i)) for i, s in enumerate(scenes)]
+    scenarios = len(scenes)
     orders = [np.random.default_rng([seed, 1, k]).permutation(scenarios) for k in range(sequences)]
-
     curves: dict[str, MethodCurves] = {}
     for method in methods:
         shape = (sequences, scenarios)
@@ -227,29 +262,34 @@ def run_grounding_experiment(
                 mis[k, t], secs[k, t] = r.misclassification_ratio, r.seconds
                 if progress:
                     progress(1)
-        components = {}
-        if grounder is not None:
-            for name, model in grounder.predicates.items():
-                if model.is_fitted():
-                    components[f"{name}+"] = model.positive_.n_components_
-                    components[f"{name}-"] = model.negative_.n_components_
-        curves[method] = MethodCurves(perf, instr, mis, secs, components)
+        curves[method] = MethodCurves(perf, instr, mis, secs, _component_counts(grounder))
+    return curves
 
-    confusion, trained = _batch_experiment(scenes, truths, methods, settings, seed)
-    if progress:
-        progress(1)
 
-    files: list[Path] = []
-    if out_dir is not None:
-        files.append(_write_curves(out_dir / "curves.csv", curves))
-        if plot:
-            files.append(_plot_curves(out_dir / "curves.png", curves))
-        files += _write_confusion(out_dir, confusion, methods)
-        for method, grounder in trained.items():
-            path = out_dir / f"models-{method}.json"
-            save_models(grounder, path)
-            files.append(path)
-    return GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, files, settings)
+def _component_counts(grounder: SymbolGrounder | None) -> dict[str, int]:
+    """Components (Gaussians or stored samples) of each fitted model's positive and negative density."""
+    components = {}
+    if grounder is not None:
+        for name, model in grounder.predicates.items():
+            if model.is_fitted():
+                components[f"{name}+"] = model.positive_.n_components_
+                components[f"{name}-"] = model.negative_.n_components_
+    return components
+
+
+def _write_results(out_dir: Path, curves: Mapping[str, MethodCurves],
+                   confusion: Mapping[tuple[str, str], Confusion], trained: Mapping[str, SymbolGrounder],
+                   methods: Sequence[str], plot: bool) -> list[Path]:
+    """curves.csv, curves.png (with ``plot``), confusion.csv and .md, models-METHOD.json."""
+    files = [_write_curves(out_dir / "curves.csv", curves)]
+    if plot:
+        files.append(_plot_curves(out_dir / "curves.png", curves))
+    files += _write_confusion(out_dir, confusion, methods)
+    for method, grounder in trained.items():
+        path = out_dir / f"models-{method}.json"
+        save_models(grounder, path)
+        files.append(path)
+    return files
 
 
 def _batch_experiment(scenes, truths, methods, settings, seed):

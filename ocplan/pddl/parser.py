@@ -13,7 +13,8 @@ message starts with ``FILE:LINE:COL`` and says which section it was found in.
 from __future__ import annotations
 
 import os
-
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
 
 from ocplan.errors import (
     InputError,
@@ -328,15 +329,38 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
     root = _one_definition(text, source)
     name, span, sections = _sections(root, "domain", source)
     ctx = f"in domain {name!r}"
+    d = _read_domain_sections(sections, ctx)
+    type_names = _complete_types(d.types, ctx)
+    supertypes = ast.Domain(name, d.requirements, tuple(d.types)).supertypes()
+    check_types = _type_checker(type_names)
+    _check_declared_types(d, ctx, check_types)
+    objects = _constant_types(d.constants, ctx)
+    axioms = [_derived(node, ctx, d.predicates, objects, supertypes, check_types)
+              for node in d.derived_nodes]
+    schemas = _schemas(d, ctx, objects, supertypes, check_types, {a.predicate for a in axioms})
+    unique_constants = tuple({c.name: c for c in d.constants}.values())
+    return ast.Domain(name, d.requirements, tuple(d.types), unique_constants,
+                      tuple(d.predicates.values()), tuple(schemas), d.uses_costs,
+                      tuple(d.functions.values()), tuple(axioms), span, tuple(d.warnings))
+
+
+@dataclass
+class _DomainSections:
+    """What the sections of a domain declare; actions and rules still unread."""
     requirements: tuple[str, ...] = ()
-    warnings: list[str] = []
-    types: list[ast.TypeDef] = []
-    constants: list[ast.Parameter] = []
-    predicates: dict[str, ast.PredicateDef] = {}
-    uses_costs = False
-    functions: dict[str, ast.PredicateDef] = {}
-    action_nodes: list[SList] = []
-    derived_nodes: list[SList] = []
+    warnings: list[str] = field(default_factory=list)
+    types: list[ast.TypeDef] = field(default_factory=list)
+    constants: list[ast.Parameter] = field(default_factory=list)
+    predicates: dict[str, ast.PredicateDef] = field(default_factory=dict)
+    uses_costs: bool = False
+    functions: dict[str, ast.PredicateDef] = field(default_factory=dict)
+    action_nodes: list[SList] = field(default_factory=list)
+    derived_nodes: list[SList] = field(default_factory=list)
+
+
+def _read_domain_sections(sections: list[SList], ctx: str) -> _DomainSections:
+    """Read the declaration sections; each but :action and :derived at most once."""
+    d = _DomainSections()
     seen: dict[str, SList] = {}
     for sec in sections:
         head = sec[0].text
@@ -344,79 +368,103 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
             raise _syntax(f"{ctx}: section {head} appears twice", sec)
         seen[head] = sec
         if head == ":requirements":
-            requirements = _requirements(sec, f"{ctx}, :requirements", warnings)
+            d.requirements = _requirements(sec, f"{ctx}, :requirements", d.warnings)
         elif head == ":types":
-            for p in _typed_list(sec.items[1:], f"{ctx}, :types", False, sec.span):
-                if len(p.types) != 1:
-                    raise UnsupportedFeature(f"{ctx}, :types: (either ...) as a parent type is "
-                                             f"not supported", p.span)
-                if p.name == "object":
-                    continue
-                old = next((t for t in types if t.name == p.name), None)
-                if old is None:
-                    types.append(ast.TypeDef(p.name, p.types[0], p.span))
-                elif old.parent == "object":  # e.g. "area - object" then "area - surface"
-                    types[types.index(old)] = ast.TypeDef(p.name, p.types[0], old.span)
-                elif p.types[0] not in ("object", old.parent):
-                    raise PDDLSemanticError(f"{ctx}, :types: type {p.name!r} is declared with two "
-                                            f"parents, {old.parent!r} and {p.types[0]!r}", p.span)
+            _read_types(sec, ctx, d.types)
         elif head == ":constants":
-            constants = _typed_list(sec.items[1:], f"{ctx}, :constants", False, sec.span)
+            d.constants = _typed_list(sec.items[1:], f"{ctx}, :constants", False, sec.span)
         elif head == ":predicates":
-            for node in sec.items[1:]:
-                pctx = f"{ctx}, :predicates"
-                if not isinstance(node, SList) or not node.items:
-                    raise _syntax(f"{pctx}: expected (NAME ?arg ...), got {_show(node)}", node)
-                pname = _name(node[0], "a predicate name", pctx)
-                if pname in predicates:
-                    raise PDDLSemanticError(f"{pctx}: predicate {pname!r} is declared twice", node.span)
-                params = _typed_list(node.items[1:], f"{pctx}, ({pname} ...)", True, node.span)
-                predicates[pname] = ast.PredicateDef(pname, tuple(params), node.span)
+            _read_predicates(sec, ctx, d.predicates)
         elif head == ":functions":
-            uses_costs, functions = _functions(sec, f"{ctx}, :functions")
+            d.uses_costs, d.functions = _functions(sec, f"{ctx}, :functions")
         elif head == ":action":
-            action_nodes.append(sec)
+            d.action_nodes.append(sec)
         elif head == ":derived":
-            derived_nodes.append(sec)
+            d.derived_nodes.append(sec)
         elif head in (":durative-action", ":process", ":event", ":constraints"):
             raise UnsupportedFeature(f"{ctx}: {head} is not supported", sec.span)
         else:
             raise _syntax(f"{ctx}: unknown section {head}", sec)
+    return d
 
-    # Types: parents that are only mentioned are implicitly declared under object.
+
+def _read_types(sec: SList, ctx: str, types: list[ast.TypeDef]) -> None:
+    """(:types ...) into ``types``: one parent per type; a later parent may refine object."""
+    for p in _typed_list(sec.items[1:], f"{ctx}, :types", False, sec.span):
+        if len(p.types) != 1:
+            raise UnsupportedFeature(f"{ctx}, :types: (either ...) as a parent type is "
+                                     f"not supported", p.span)
+        if p.name == "object":
+            continue
+        old = next((t for t in types if t.name == p.name), None)
+        if old is None:
+            types.append(ast.TypeDef(p.name, p.types[0], p.span))
+        elif old.parent == "object":  # e.g. "area - object" then "area - surface"
+            types[types.index(old)] = ast.TypeDef(p.name, p.types[0], old.span)
+        elif p.types[0] not in ("object", old.parent):
+            raise PDDLSemanticError(f"{ctx}, :types: type {p.name!r} is declared with two "
+                                    f"parents, {old.parent!r} and {p.types[0]!r}", p.span)
+
+
+def _read_predicates(sec: SList, ctx: str, predicates: dict[str, ast.PredicateDef]) -> None:
+    """(:predicates (NAME ?arg ...) ...) into ``predicates``, each name once."""
+    for node in sec.items[1:]:
+        pctx = f"{ctx}, :predicates"
+        if not isinstance(node, SList) or not node.items:
+            raise _syntax(f"{pctx}: expected (NAME ?arg ...), got {_show(node)}", node)
+        pname = _name(node[0], "a predicate name", pctx)
+        if pname in predicates:
+            raise PDDLSemanticError(f"{pctx}: predicate {pname!r} is declared twice", node.span)
+        params = _typed_list(node.items[1:], f"{pctx}, ({pname} ...)", True, node.span)
+        predicates[pname] = ast.PredicateDef(pname, tuple(params), node.span)
+
+
+def _complete_types(types: list[ast.TypeDef], ctx: str) -> set[str]:
+    """Declare the parents that are only mentioned (under object), refuse cycles; the type names."""
     declared = {t.name for t in types}
     for t in list(types):
         if t.parent != "object" and t.parent not in declared:
             types.append(ast.TypeDef(t.parent, "object", t.span))
             declared.add(t.parent)
-    type_names = declared | {"object"}
     _check_type_cycles(types, ctx)
-    partial = ast.Domain(name, requirements, tuple(types))
-    supertypes = partial.supertypes()
+    return declared | {"object"}
 
-    def check_types(params, where):
+
+def _type_checker(type_names: set[str]) -> Callable[[Iterable[ast.Parameter], str], None]:
+    """A check that every type of some parameters is declared."""
+    def check_types(params: Iterable[ast.Parameter], where: str) -> None:
         for p in params:
             for t in p.types:
                 if t not in type_names:
                     raise PDDLSemanticError(f"{where}: undeclared type {t!r}", p.span)
+    return check_types
 
-    check_types(constants, f"{ctx}, :constants")
-    for pd in (*predicates.values(), *functions.values()):
-        check_types(pd.params, f"{ctx}, {'function' if pd.name in functions else 'predicate'} "
+
+def _check_declared_types(d: _DomainSections, ctx: str, check_types) -> None:
+    """The constants', predicates' and functions' types are declared."""
+    check_types(d.constants, f"{ctx}, :constants")
+    for pd in (*d.predicates.values(), *d.functions.values()):
+        check_types(pd.params, f"{ctx}, {'function' if pd.name in d.functions else 'predicate'} "
                                f"{pd.name!r}")
+
+
+def _constant_types(constants: list[ast.Parameter], ctx: str) -> dict[str, tuple[str, ...]]:
+    """Constant -> its types; a constant declared twice must have the same types."""
     objects: dict[str, tuple[str, ...]] = {}
     for c in constants:
         if c.name in objects and objects[c.name] != c.types:
             raise PDDLSemanticError(f"{ctx}, :constants: {c.name!r} is declared twice with "
                                     f"different types", c.span)
         objects[c.name] = c.types
+    return objects
 
-    axioms = [_derived(node, ctx, predicates, objects, supertypes, check_types)
-              for node in derived_nodes]
-    derived = {a.predicate for a in axioms}
+
+def _schemas(d: _DomainSections, ctx: str, objects: dict[str, tuple[str, ...]], supertypes: dict,
+             check_types, derived: set[str]) -> list[ast.Schema]:
+    """Read the actions: names unique, no derived predicate in an effect."""
     schemas: list[ast.Schema] = []
-    for node in action_nodes:
-        schema = _action(node, ctx, predicates, objects, supertypes, uses_costs, functions,
+    for node in d.action_nodes:
+        schema = _action(node, ctx, d.predicates, objects, supertypes, d.uses_costs, d.functions,
                          check_types)
         if any(s.name == schema.name for s in schemas):
             raise PDDLSemanticError(f"{ctx}: action {schema.name!r} is defined twice", node.span)
@@ -425,11 +473,7 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                 raise PDDLSemanticError(f"{ctx}, action {schema.name!r}: derived predicate "
                                         f"{atom.predicate!r} cannot be an effect", atom.span)
         schemas.append(schema)
-
-    unique_constants = tuple({c.name: c for c in constants}.values())
-    return ast.Domain(name, requirements, tuple(types), unique_constants,
-                      tuple(predicates.values()), tuple(schemas), uses_costs,
-                      tuple(functions.values()), tuple(axioms), span, tuple(warnings))
+    return schemas
 
 
 def _effect_atoms(schema: ast.Schema):

@@ -91,7 +91,47 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     cost_of = _function_costs(problem)
     if not (domain.is_strips() and is_conjunction(problem.goal)):
         return _instantiate_adl(domain, problem, typing, cost_of, start)
+    return _instantiate_strips(domain, problem, typing, cost_of, start, prune_irrelevant, prune_mutex)
 
+
+def _instantiate_strips(domain: Domain, problem: Problem, typing: "_TypeTable", cost_of,
+                        start: float, prune_irrelevant: bool, prune_mutex: bool) -> GroundTask:
+    """The STRIPS path: join, ground, prune, number."""
+    static_preds, complete_preds = _static_predicates(domain, problem)
+    lifted, kept_schemas = _lifted_actions(domain, typing, static_preds)
+    init_atoms = [_ground(a) for a in problem.init]
+    lifted, result, groups = _reachable_actions(lifted, init_atoms, static_preds, complete_preds,
+                                                prune_mutex)
+    static_init = {a for a in init_atoms if a[0] in static_preds}
+    goal, goal_neg, goal_only = _goal(problem, result.atoms, static_preds, static_init)
+    facts = tuple(sorted(result.atoms | goal_only))
+    fact_id = {atom: i for i, atom in enumerate(facts)}
+    operators = _all_ground_operators(domain, problem, lifted, kept_schemas, result.actions,
+                                      static_preds, fact_id, goal_only, cost_of)
+    parts = _TaskParts(facts, operators, {fact_id[a] for a in init_atoms if a in fact_id},
+                       {fact_id[a] for a in goal}, {fact_id[a] for a in goal_neg})
+    reachable = len(parts.operators)
+    without_effect = _drop_operators_without_effect(parts)
+    if groups:
+        _prune_mutex_operators(parts, groups)
+    task = parts.task(problem.name)
+    if prune_irrelevant:
+        task = relevance(task)
+    stats = InstantiationStats(
+        facts=task.n_facts,
+        operators=len(task.operators),
+        reachable_operators=reachable,
+        mutex_operators=reachable - without_effect - len(parts.operators),
+        no_effect_operators=without_effect,
+        static_atoms=len(static_init),
+        seconds=time.perf_counter() - start,
+    )
+    object.__setattr__(task, "stats", stats)
+    return task
+
+
+def _static_predicates(domain: Domain, problem: Problem) -> tuple[frozenset, frozenset]:
+    """(predicates no schema adds or deletes, predicates no schema adds), among those used."""
     added = {a.predicate for s in domain.schemas for a in s.add}
     deleted = {a.predicate for s in domain.schemas for a in s.delete}
     used = {a.predicate for s in domain.schemas for a in _schema_atoms(s)}
@@ -101,7 +141,12 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
     used.discard("=")
     static_preds = frozenset(p for p in used if p not in added and p not in deleted)
     complete_preds = frozenset(p for p in used if p not in added)
+    return static_preds, complete_preds
 
+
+def _lifted_actions(domain: Domain, typing: "_TypeTable",
+                    static_preds: frozenset) -> tuple[list[LiftedAction], list[Schema]]:
+    """The join's view of each schema that can have a ground action, and those schemas."""
     lifted: list[LiftedAction] = []
     kept_schemas: list[Schema] = []
     for schema in domain.schemas:
@@ -109,10 +154,17 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
         if action is not None:
             lifted.append(action)
             kept_schemas.append(schema)
+    return lifted, kept_schemas
 
-    init_atoms = [_ground(a) for a in problem.init]
+
+def _reachable_actions(lifted: list[LiftedAction], init_atoms: list[GroundAtom],
+                       static_preds: frozenset, complete_preds: frozenset, prune_mutex: bool):
+    """Relaxed reachability, with the mutex invariants proved on the schemas as join filters.
+
+    Returns (the lifted actions with their filters, the exploration's result,
+    the candidate invariants left for the ground check)."""
     # Invariants proved on the schemas let the join itself skip bindings whose
-    # preconditions are mutex; the others wait for the ground check below.
+    # preconditions are mutex; the others wait for the ground check.
     groups: list = []
     proven: list = []
     if prune_mutex:
@@ -137,71 +189,75 @@ def instantiate(domain: Domain, problem: Problem, *, prune_irrelevant: bool = Fa
             groups = [g for g in groups if g not in more]
             lifted = [a.replace(mutex=mutex_filters(proven, a)) for a in lifted]
             result = explore(lifted, init_atoms, static_preds, complete_preds)
-    static_init = {a for a in init_atoms if a[0] in static_preds}
+    return lifted, result, groups
 
-    goal, goal_neg, goal_only = _goal(problem, result.atoms, static_preds, static_init)
-    facts = tuple(sorted(result.atoms | goal_only))
-    fact_id = {atom: i for i, atom in enumerate(facts)}
 
+def _all_ground_operators(domain: Domain, problem: Problem, lifted: list[LiftedAction],
+                          schemas: list[Schema], found_per_action, static_preds: frozenset,
+                          fact_id: dict, goal_only: set, cost_of) -> list[Operator]:
+    """The operators of every schema, in schema order, with their costs."""
     # Deletes and negative preconditions only matter on atoms that can become
     # true, which excludes the unreachable goal atoms.
     reachable_id = dict(fact_id)
     for atom in goal_only:
         del reachable_id[atom]
-
     use_costs = domain.uses_costs and problem.metric is not None
     operators: list[Operator] = []
-    for action, schema, found in zip(lifted, kept_schemas, result.actions):
+    for action, schema, found in zip(lifted, schemas, found_per_action):
         cost = schema.cost if use_costs else 1
         ground = _ground_operators(action, found, static_preds, reachable_id, cost)
         if use_costs and schema.cost_function is not None:
             ground = [o.replace(cost=cost_of(schema, o.args, problem)) for o in ground]
         operators.extend(ground)
+    return operators
 
-    init_ids = {fact_id[a] for a in init_atoms if a in fact_id}
-    goal_ids = {fact_id[a] for a in goal}
-    goal_neg_ids = {fact_id[a] for a in goal_neg}
-    reachable = len(operators)
-    # An operator without effects never changes a state: no plan needs it.
-    operators = [o for o in operators if o.add or o.delete]
-    without_effect = reachable - len(operators)
-    if groups:
-        before = len(operators)
-        operators = prune_mutex_operators(facts, operators, init_ids, groups)
-        if len(operators) < before:
-            # Removed operators may have been the only way to reach some facts.
-            facts, operators, new_id = restrict_to_reachable(facts, operators, init_ids, goal_ids)
-            if new_id is not None:
-                init_ids = {new_id[i] for i in init_ids if i in new_id}
-                goal_ids = {new_id[i] for i in goal_ids}
-                goal_neg_ids = {new_id[i] for i in goal_neg_ids if i in new_id}
-    mutex_pruned = reachable - without_effect - len(operators)
-    init_state = 0
-    for i in init_ids:
-        init_state |= 1 << i
 
-    task = GroundTask(
-        facts=facts,
-        operators=tuple(operators),
-        init=init_state,
-        goal=tuple(sorted(goal_ids)),
-        goal_neg=tuple(sorted(goal_neg_ids)),
-        unit_cost=all(o.cost == 1 for o in operators),
-        name=problem.name,
-    )
-    if prune_irrelevant:
-        task = relevance(task)
-    stats = InstantiationStats(
-        facts=task.n_facts,
-        operators=len(task.operators),
-        reachable_operators=reachable,
-        mutex_operators=mutex_pruned,
-        no_effect_operators=without_effect,
-        static_atoms=len(static_init),
-        seconds=time.perf_counter() - start,
-    )
-    object.__setattr__(task, "stats", stats)
-    return task
+class _TaskParts:
+    """Facts, operators and the initial and goal fact ids while operators are pruned."""
+
+    def __init__(self, facts: tuple, operators: list[Operator], init_ids: set, goal_ids: set,
+                 goal_neg_ids: set):
+        self.facts = facts
+        self.operators = operators
+        self.init_ids = init_ids
+        self.goal_ids = goal_ids
+        self.goal_neg_ids = goal_neg_ids
+
+    def task(self, name: str) -> GroundTask:
+        init_state = 0
+        for i in self.init_ids:
+            init_state |= 1 << i
+        return GroundTask(
+            facts=self.facts,
+            operators=tuple(self.operators),
+            init=init_state,
+            goal=tuple(sorted(self.goal_ids)),
+            goal_neg=tuple(sorted(self.goal_neg_ids)),
+            unit_cost=all(o.cost == 1 for o in self.operators),
+            name=name,
+        )
+
+
+def _drop_operators_without_effect(parts: _TaskParts) -> int:
+    """An operator without effects never changes a state: no plan needs it.  How many went."""
+    before = len(parts.operators)
+    parts.operators = [o for o in parts.operators if o.add or o.delete]
+    return before - len(parts.operators)
+
+
+def _prune_mutex_operators(parts: _TaskParts, groups: list) -> None:
+    """Drop the operators whose preconditions the ground check proves mutex, then what
+    became unreachable with them (renumbering the facts)."""
+    before = len(parts.operators)
+    parts.operators = prune_mutex_operators(parts.facts, parts.operators, parts.init_ids, groups)
+    if len(parts.operators) < before:
+        # Removed operators may have been the only way to reach some facts.
+        parts.facts, parts.operators, new_id = restrict_to_reachable(
+            parts.facts, parts.operators, parts.init_ids, parts.goal_ids)
+        if new_id is not None:
+            parts.init_ids = {new_id[i] for i in parts.init_ids if i in new_id}
+            parts.goal_ids = {new_id[i] for i in parts.goal_ids}
+            parts.goal_neg_ids = {new_id[i] for i in parts.goal_neg_ids if i in new_id}
 
 
 def _instantiate_adl(domain: Domain, problem: Problem, typing: "_TypeTable", cost_of,

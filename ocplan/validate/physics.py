@@ -321,6 +321,27 @@ def _drift(before: dict[str, Pose], after: dict[str, Pose], bodies: dict[str, Bo
     return dmax, rmax, dname, rname
 
 
+@dataclass
+class _Placement:
+    """What a place step puts where: faces, axes (object frames), the contact normal n
+    (world frame, pointing away from the location), the object's rotation and, once
+    worked out, the offset on the face and the object's pose."""
+    obj: str
+    loc: str
+    body: Body
+    loc_body: Body
+    loc_pose: Pose
+    loc_axis: np.ndarray
+    loc_face: str
+    n: np.ndarray
+    R: np.ndarray
+    obj_axis: np.ndarray
+    obj_face: str
+    grasp_axis: np.ndarray | None
+    offset: np.ndarray | None = None
+    pose: Pose | None = None
+
+
 class Replay:
     """Replays steps on a nominal world, one PyBullet rebuild per check."""
 
@@ -445,9 +466,33 @@ class Replay:
                                    "; ".join(problems) if problems else f"{obj} rests against {loc} as named"))
 
     def place(self, m: StepMeaning, checks: list[CheckOutcome]) -> tuple[float, float]:
-        w, cfg, sim, mp = self.world, self.config, self.sim, self.mapping
-        obj, loc = m.object, m.location
         self._known_faces(m, checks)
+        held_face = self._check_in_hand_and_location(m, checks)
+        t = self._placement(m, held_face, checks)
+        self._check_faces_fit(t, checks)
+        t.offset = (self._free_spot(t.obj, t.body, t.R, t.loc, t.loc_axis)
+                    if m.placement == "free-spot" else None)
+        t.pose = pose_against(t.loc_body, t.loc_pose, t.loc_axis, t.body, t.R, t.offset)
+        baseline = self._check_location_face_free(t, checks)
+        self.sim.add(t.body, t.pose)
+        self._check_no_interpenetration(t, checks)
+        baseline[t.obj] = t.pose
+        attempted = None
+        if self.render and not all(c.ok for c in checks):   # show the placement as attempted
+            attempted = self._place_image(t, t.pose)
+        d, r, after = self._check_stays_at_rest(t, baseline, checks)
+        self._check_rests_on_face(t, after, checks)
+        if attempted is not None:
+            self.images.append(attempted)
+        elif self.render:
+            self.images.append(self._place_image(t, after[t.obj]))
+        self.world.poses[t.obj] = t.pose
+        self.world.held = None
+        return d, r
+
+    def _check_in_hand_and_location(self, m: StepMeaning, checks: list[CheckOutcome]) -> str:
+        """Place: the hand holds the object, the location lies in the scene; the held face."""
+        w, obj, loc = self.world, m.object, m.location
         if w.held is None or w.held[0] != obj:
             held = f"holds {w.held[0]}" if w.held else "is empty"
             checks.append(CheckOutcome("object-in-hand", "geometry", False,
@@ -457,11 +502,17 @@ class Replay:
             checks.append(CheckOutcome("location-present", "geometry", False,
                                        f"{loc} is not a body lying in the scene"))
             raise _StepFailed
-        body, loc_body = w.bodies[obj], w.bodies[loc]
         held_face = w.held[1]
         if m.grasp_face is not None and m.grasp_face != held_face:
             checks.append(CheckOutcome("grasp-as-held", "geometry", False,
                                        f"the step says {obj} is held at {m.grasp_face}, it was picked at {held_face}"))
+        return held_face
+
+    def _placement(self, m: StepMeaning, held_face: str, checks: list[CheckOutcome]) -> "_Placement":
+        """Which face goes against which, and the object's rotation (from the step's orientation,
+        else the one that puts the object's face down on the location's face)."""
+        w, mp = self.world, self.mapping
+        obj, loc = m.object, m.location
         loc_pose = w.poses[loc]
         loc_axis = _face_axis(mp, m.location_face)
         if loc_axis is None:
@@ -486,75 +537,87 @@ class Replay:
                                        f"orientation {m.orientation} does not put face {obj_face} of {obj} "
                                        f"against face {loc_face} of {loc}"))
             R = rotation_with_down(obj_axis, -n)
-
         grasp_axis = axis_vec(mp.face_axis(held_face)) if held_face in mp.faces else None
-        face_free = grasp_axis is None or not np.array_equal(grasp_axis, obj_axis)
-        checks.append(CheckOutcome("object-face-free", "geometry", face_free,
-                                   f"face {obj_face} of {obj} is free" if face_free else
-                                   f"face {obj_face} of {obj} is where the hand holds it"))
-        up = float(n @ UP)
-        checks.append(CheckOutcome("location-face-up", "force", up >= cfg.face_up_cos,
-                                   f"face {loc_face} of {loc} points up" if up >= cfg.face_up_cos else
-                                   f"face {loc_face} of {loc} does not point up (cos {up:.2f}): "
-                                   f"it cannot carry {obj}", value=up))
+        return _Placement(obj, loc, w.bodies[obj], w.bodies[loc], loc_pose, loc_axis, loc_face, n,
+                          R, obj_axis, obj_face, grasp_axis)
 
-        offset = self._free_spot(obj, body, R, loc, loc_axis) if m.placement == "free-spot" else None
-        pose = pose_against(loc_body, loc_pose, loc_axis, body, R, offset)
-        sim.build(w)
+    def _check_faces_fit(self, t: "_Placement", checks: list[CheckOutcome]) -> None:
+        """The object's face is not the held one; the location's face points up."""
+        cfg = self.config
+        face_free = t.grasp_axis is None or not np.array_equal(t.grasp_axis, t.obj_axis)
+        checks.append(CheckOutcome("object-face-free", "geometry", face_free,
+                                   f"face {t.obj_face} of {t.obj} is free" if face_free else
+                                   f"face {t.obj_face} of {t.obj} is where the hand holds it"))
+        up = float(t.n @ UP)
+        checks.append(CheckOutcome("location-face-up", "force", up >= cfg.face_up_cos,
+                                   f"face {t.loc_face} of {t.loc} points up" if up >= cfg.face_up_cos else
+                                   f"face {t.loc_face} of {t.loc} does not point up (cos {up:.2f}): "
+                                   f"it cannot carry {t.obj}", value=up))
+
+    def _check_location_face_free(self, t: "_Placement", checks: list[CheckOutcome]) -> dict[str, Pose]:
+        """Build and settle the scene without the object; probe the location's face under the
+        object's footprint. Returns the settled poses."""
+        cfg, sim = self.config, self.sim
+        sim.build(self.world)
         sim.step(cfg.settle_s)
         baseline = sim.poses()
         self._start_at_rest(baseline, checks)
         # the location's face under the footprint of the incoming object, in loc's frame
-        foot = np.abs(loc_pose.rotation.T) @ world_half_extents(body, R)
-        center, rot, half = _probe(loc_body, baseline[loc], loc_axis, cfg, footprint=foot)
-        if offset is not None:
-            center = center + offset - n * float(offset @ n)
-        hits = sim.probe_hits(center, rot, half, [x for x in sim.ids if x != loc])
+        foot = np.abs(t.loc_pose.rotation.T) @ world_half_extents(t.body, t.R)
+        center, rot, half = _probe(t.loc_body, baseline[t.loc], t.loc_axis, cfg, footprint=foot)
+        if t.offset is not None:
+            center = center + t.offset - t.n * float(t.offset @ t.n)
+        hits = sim.probe_hits(center, rot, half, [x for x in sim.ids if x != t.loc])
         checks.append(CheckOutcome("location-face-free", "geometry", not hits,
-                                   f"face {loc_face} of {loc} is blocked by {', '.join(hits)}" if hits
-                                   else f"face {loc_face} of {loc} is free"))
-        sim.add(body, pose)
+                                   f"face {t.loc_face} of {t.loc} is blocked by {', '.join(hits)}" if hits
+                                   else f"face {t.loc_face} of {t.loc} is free"))
+        return baseline
+
+    def _check_no_interpenetration(self, t: "_Placement", checks: list[CheckOutcome]) -> None:
+        """The object, just added at its pose, overlaps no body deeper than the tolerance."""
         overlaps = []
-        for other in sim.ids:
-            if other == obj:
+        for other in self.sim.ids:
+            if other == t.obj:
                 continue
-            dist = sim.min_distance(obj, other, 0.0)
-            if dist is not None and dist < -cfg.penetration_m:
+            dist = self.sim.min_distance(t.obj, other, 0.0)
+            if dist is not None and dist < -self.config.penetration_m:
                 overlaps.append(f"{other} ({-dist * 1000:.1f} mm)")
         checks.append(CheckOutcome("no-interpenetration", "geometry", not overlaps,
-                                   f"{obj} would overlap " + ", ".join(overlaps) if overlaps
-                                   else f"{obj} overlaps nothing"))
-        baseline[obj] = pose
-        attempted = None
-        if self.render and not all(c.ok for c in checks):   # show the placement as attempted
-            marker = face_center(body, pose, grasp_axis if grasp_axis is not None else -obj_axis)
-            attempted = sim.image(w, markers=[(marker, (1, 0.6, 0.6, 1))])
+                                   f"{t.obj} would overlap " + ", ".join(overlaps) if overlaps
+                                   else f"{t.obj} overlaps nothing"))
+
+    def _check_stays_at_rest(self, t: "_Placement", baseline: dict[str, Pose],
+                             checks: list[CheckOutcome]) -> tuple[float, float, dict[str, Pose]]:
+        """Simulate the hold time: no body (the placed object included) drifts or keeps moving."""
+        w, cfg, sim = self.world, self.config, self.sim
         sim.step(cfg.hold_s)
         after = sim.poses()
         speeds = sim.speeds()
         d, r, dn, rn = _drift(baseline, after, w.bodies)
-        vmax = max((v for k, v in speeds.items() if k == obj or not w.bodies[k].static), default=0.0)
+        vmax = max((v for k, v in speeds.items() if k == t.obj or not w.bodies[k].static), default=0.0)
         ok = d <= cfg.max_displacement_m and r <= cfg.max_rotation_rad and vmax <= cfg.max_speed_mps
         checks.append(CheckOutcome(
             "stays-at-rest", "force", ok,
-            (f"after placing {obj}, {dn or rn} moved {d * 1000:.2f} mm / {r:.3f} rad" if not ok
+            (f"after placing {t.obj}, {dn or rn} moved {d * 1000:.2f} mm / {r:.3f} rad" if not ok
              else f"the scene stays at rest (max {d * 1000:.3f} mm, {r:.4f} rad)"), value=d))
-        down_axis = axis_vec(nearest_axis(after[obj].rotation.T @ (-n))[0])
-        touching = sim.min_distance(obj, loc, cfg.contact_m) is not None
-        rests = touching and np.array_equal(down_axis, obj_axis)
+        return d, r, after
+
+    def _check_rests_on_face(self, t: "_Placement", after: dict[str, Pose],
+                             checks: list[CheckOutcome]) -> None:
+        """After the simulation the object still touches the location, with its named face down."""
+        down_axis = axis_vec(nearest_axis(after[t.obj].rotation.T @ (-t.n))[0])
+        touching = self.sim.min_distance(t.obj, t.loc, self.config.contact_m) is not None
+        rests = touching and np.array_equal(down_axis, t.obj_axis)
         checks.append(CheckOutcome(
             "rests-on-face", "geometry", rests,
-            f"{obj} rests on its face {obj_face} on {loc}" if rests else
-            (f"{obj} no longer touches {loc}" if not touching else
-             f"{obj} ended on face {_face_name(mp, down_axis)}, not {obj_face}")))
-        if attempted is not None:
-            self.images.append(attempted)
-        elif self.render:
-            marker = face_center(body, after[obj], grasp_axis if grasp_axis is not None else -obj_axis)
-            self.images.append(sim.image(w, markers=[(marker, (1, 0.6, 0.6, 1))]))
-        w.poses[obj] = pose
-        w.held = None
-        return d, r
+            f"{t.obj} rests on its face {t.obj_face} on {t.loc}" if rests else
+            (f"{t.obj} no longer touches {t.loc}" if not touching else
+             f"{t.obj} ended on face {_face_name(self.mapping, down_axis)}, not {t.obj_face}")))
+
+    def _place_image(self, t: "_Placement", pose: Pose) -> np.ndarray:
+        """The scene with a marker on the object's held face (or opposite its bottom face)."""
+        marker = face_center(t.body, pose, t.grasp_axis if t.grasp_axis is not None else -t.obj_axis)
+        return self.sim.image(self.world, markers=[(marker, (1, 0.6, 0.6, 1))])
 
     def _free_spot(self, obj: str, body: Body, R: np.ndarray, loc: str, loc_axis: np.ndarray) -> np.ndarray:
         """In-plane offset from the centre of a face to the first spot where the object's

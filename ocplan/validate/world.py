@@ -118,12 +118,30 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
     ``object_types`` maps each object to its types and their ancestors (for the
     mapping's "static_types")."""
     facts = sorted(set(facts))
-    abstract = mapping.abstract_objects
+    object_types = object_types or {}
     tables = orientation_tables(mapping, facts)
     held = _held(mapping, facts)
+    held_name = held[0] if held else None
+    contacts = _contacts(mapping, facts)
+    static_names = _static_names(mapping, facts, object_types)
+    names = _names_to_lay_out(contacts, static_names, held_name, facts, object_types)
+    bodies, poses = _bodies_and_static_poses(mapping, names, contacts, static_names, held_name)
+    rotation_of = _RotationRule(mapping, contacts, _oriented_objects(mapping, facts, tables),
+                                _up_faces(mapping, facts), tables)
+    _place_by_contacts(contacts, bodies, poses, held_name, rotation_of)
+    _check_all_placed(mapping, names, poses, held_name)
+    _check_side_by_side(bodies, poses)
+    return World(bodies, poses, held, "symbolic initial state", tables)
 
-    # (base, other) -> ("face", base face axis) or ("dir", world axis)
-    contacts: dict[tuple[str, str], tuple[str, str]] = {}
+
+# (base, other) -> ("face", base face axis) or ("dir", world axis)
+Contacts = dict[tuple[str, str], tuple[str, str]]
+
+
+def _contacts(mapping: PhysicsMapping, facts: list[tuple[str, ...]]) -> Contacts:
+    """Which object touches which, from the "face_contacts" then the "direction_contacts" patterns."""
+    abstract = mapping.abstract_objects
+    contacts: Contacts = {}
     for pat in mapping.state.get("face_contacts", ()):
         for fact in facts:
             b = pat.match(fact)
@@ -142,21 +160,37 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
             except InputError:
                 continue
             contacts.setdefault((b["base"], b["other"]), ("dir", axis))
+    return contacts
+
+
+def _oriented_objects(mapping: PhysicsMapping, facts: list[tuple[str, ...]],
+                      tables: dict[str, np.ndarray]) -> dict[str, str]:
+    """Object -> the name of its orientation, where a fact states a known one."""
     orientation: dict[str, str] = {}
     for pat in mapping.state.get("orientation", ()):
         for fact in facts:
             b = pat.match(fact)
             if b is not None and b["orientation"] in tables:
                 orientation.setdefault(b["object"], b["orientation"])
+    return orientation
+
+
+def _up_faces(mapping: PhysicsMapping, facts: list[tuple[str, ...]]) -> dict[str, str]:
+    """Object -> the face that looks up, where a fact says so."""
     up_face: dict[str, str] = {}
     for pat in mapping.state.get("up_face", ()):
         for fact in facts:
             b = pat.match(fact)
             if b is not None and b["face"] in mapping.faces:
                 up_face.setdefault(b["object"], b["face"])
+    return up_face
 
+
+def _static_names(mapping: PhysicsMapping, facts: list[tuple[str, ...]],
+                  object_types: dict[str, Iterable[str]]) -> set[str]:
+    """Objects declared static: by name, by type ("static_types") or by a "static" fact."""
     static_names = set(mapping.static_bodies)
-    for obj, types in (object_types or {}).items():
+    for obj, types in object_types.items():
         if mapping.static_types & set(types):
             static_names.add(obj)
     for pat in mapping.state.get("static", ()):
@@ -164,8 +198,22 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
             b = pat.match(fact)
             if b is not None:
                 static_names.add(b["object"])
-    names = sorted({n for pair in contacts for n in pair} | ({held[0]} if held else set())
-                   | {n for n in static_names if n in (object_types or {}) or any(n in f[1:] for f in facts)})
+    return static_names
+
+
+def _names_to_lay_out(contacts: Contacts, static_names: set[str], held_name: str | None,
+                      facts: list[tuple[str, ...]], object_types: dict[str, Iterable[str]]) -> list[str]:
+    """Every object in a contact, the held one, and the static ones the problem mentions."""
+    mentioned_static = {n for n in static_names
+                        if n in object_types or any(n in f[1:] for f in facts)}
+    return sorted({n for pair in contacts for n in pair} | ({held_name} if held_name is not None else set())
+                  | mentioned_static)
+
+
+def _bodies_and_static_poses(mapping: PhysicsMapping, names: list[str], contacts: Contacts,
+                             static_names: set[str], held_name: str | None,
+                             ) -> tuple[dict[str, Body], dict[str, Pose]]:
+    """A body for every name; a pose for the static ones (declared, else in a row along x)."""
     others = {o for (_, o) in contacts}
     bodies: dict[str, Body] = {}
     poses: dict[str, Pose] = {}
@@ -173,7 +221,7 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
     auto_static = 0
     for name in names:
         # declared static, or never resting against anything: a table part, a tray
-        static = name in static_names or (name not in others and (held is None or name != held[0]))
+        static = name in static_names or (name not in others and name != held_name)
         body = _body_for(mapping, name, movable_index, static)
         if not static:
             movable_index += 1
@@ -187,51 +235,70 @@ def world_from_facts(mapping: PhysicsMapping, facts: Iterable[tuple[str, ...]],
                 x = auto_static * STATIC_SPACING
                 auto_static += 1
                 poses[name] = Pose(np.array([x, 0.0, -body.size[2] / 2]), np.eye(3))
+    return bodies, poses
 
-    def other_rotation(base: str, other: str, n: np.ndarray) -> np.ndarray:
+
+@dataclass
+class _RotationRule:
+    """The rotation of an object laid against another, from what the facts say of it."""
+    mapping: PhysicsMapping
+    contacts: Contacts
+    orientation: dict[str, str]
+    up_face: dict[str, str]
+    tables: dict[str, np.ndarray]
+
+    def __call__(self, base: str, other: str, n: np.ndarray) -> np.ndarray:
         """Rotation of ``other`` touching ``base``; n is the contact normal, pointing at other."""
-        if other in orientation:
-            return tables[orientation[other]]
-        rev = contacts.get((other, base))
+        if other in self.orientation:
+            return self.tables[self.orientation[other]]
+        rev = self.contacts.get((other, base))
         if rev is not None and rev[0] == "face":
             local_down = axis_vec(rev[1])            # this face of other looks at base
-        elif other in up_face and n[2] > 0.5:
-            local_down = -axis_vec(mapping.face_axis(up_face[other]))
+        elif other in self.up_face and n[2] > 0.5:
+            local_down = -axis_vec(self.mapping.face_axis(self.up_face[other]))
         else:
             local_down = -n                          # keep its axes along the world's
         return rotation_with_down(local_down, -n)
 
-    # place supports first (contacts along +z), then side contacts
+
+def _place_by_contacts(contacts: Contacts, bodies: dict[str, Body], poses: dict[str, Pose],
+                       held_name: str | None, rotation_of: _RotationRule) -> None:
+    """Place supports first (contacts along +z), then side contacts, each against a placed base."""
     for vertical_only in (True, False):
         progress = True
         while progress:
             progress = False
             for (base, other), (kind, axis) in sorted(contacts.items()):
-                if base not in poses or other in poses or other == (held[0] if held else None):
+                if base not in poses or other in poses or other == held_name:
                     continue
                 if base not in bodies or other not in bodies:
                     continue
                 base_pose = poses[base]
-                if kind == "face":
-                    base_axis = axis_vec(axis)
-                    n = base_pose.rotation @ base_axis
-                else:
-                    n = axis_vec(axis)
-                    local = base_pose.rotation.T @ n
-                    name_axis, _ = nearest_axis(local)
-                    base_axis = axis_vec(name_axis)
+                base_axis, n = _contact_normal(base_pose, kind, axis)
                 if vertical_only and n[2] < 0.5:
                     continue
-                R = other_rotation(base, other, n)
+                R = rotation_of(base, other, n)
                 poses[other] = pose_against(bodies[base], base_pose, base_axis, bodies[other], R)
                 progress = True
-    lost = [n for n in names if n not in poses and (held is None or n != held[0])]
+
+
+def _contact_normal(base_pose: Pose, kind: str, axis: str) -> tuple[np.ndarray, np.ndarray]:
+    """(the base's local contact axis, the world normal at the contact, pointing away from base)."""
+    if kind == "face":
+        base_axis = axis_vec(axis)
+        return base_axis, base_pose.rotation @ base_axis
+    n = axis_vec(axis)
+    name_axis, _ = nearest_axis(base_pose.rotation.T @ n)
+    return axis_vec(name_axis), n
+
+
+def _check_all_placed(mapping: PhysicsMapping, names: list[str], poses: dict[str, Pose],
+                      held_name: str | None) -> None:
+    lost = [n for n in names if n not in poses and n != held_name]
     if lost:
         raise InputError(
             f"cannot work out where {', '.join(lost)} is from the initial state: no contact with a "
             f"placed object (give a scene file, or declare the facts in {mapping.source})")
-    _check_side_by_side(bodies, poses)
-    return World(bodies, poses, held, "symbolic initial state", tables)
 
 
 def _check_side_by_side(bodies: dict[str, Body], poses: dict[str, Pose]) -> None:
