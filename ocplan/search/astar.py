@@ -20,7 +20,7 @@ from heapq import heappop, heappush
 from ocplan.search.budget import CHECK_MASK, EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry
+from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry, loop_tables
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
@@ -44,11 +44,7 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
     succ = (successors or SuccessorGenerator(task)).function
     h = heuristic.function
     safe = heuristic.safe_dead_ends
-    keep = [~d for d in task.del_mask]
-    step = task.finish_step
-    adds = task.add_mask
-    cost = task.cost
-    gm, gn = task.goal_mask, task.goal_neg_mask
+    keep, step, adds, cost, gm, gn = loop_tables(task)
     optimal = (Status.SOLVED_OPTIMALLY if num == den and heuristic.admissible
                else Status.SOLVED)
     reg = StateRegistry(task.init)

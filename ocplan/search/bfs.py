@@ -13,7 +13,7 @@ from heapq import heappop, heappush
 
 from ocplan.search.budget import CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry
+from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry, loop_tables
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
@@ -27,10 +27,7 @@ def uniform_costs(task: GroundTask) -> bool:
 def breadth_first_search(task: GroundTask, budget: Budget,
                          successors: SuccessorGenerator | None = None) -> SearchResult:
     succ = (successors or SuccessorGenerator(task)).function
-    keep = [~d for d in task.del_mask]
-    step = task.finish_step
-    adds = task.add_mask
-    gm, gn = task.goal_mask, task.goal_neg_mask
+    keep, step, adds, _, gm, gn = loop_tables(task)
     optimal = Status.SOLVED_OPTIMALLY if uniform_costs(task) else Status.SOLVED
     reg = StateRegistry(task.init)
     index, states, parent, via = reg.index, reg.states, reg.parent, reg.via
@@ -71,11 +68,7 @@ def breadth_first_search(task: GroundTask, budget: Budget,
 def uniform_cost_search(task: GroundTask, budget: Budget,
                         successors: SuccessorGenerator | None = None) -> SearchResult:
     succ = (successors or SuccessorGenerator(task)).function
-    keep = [~d for d in task.del_mask]
-    step = task.finish_step
-    adds = task.add_mask
-    cost = task.cost
-    gm, gn = task.goal_mask, task.goal_neg_mask
+    keep, step, adds, cost, gm, gn = loop_tables(task)
     reg = StateRegistry(task.init)
     index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
     index_get = index.get

@@ -20,7 +20,7 @@ from heapq import heappop, heappush
 from ocplan.search.budget import EVAL_CHECK_MASK, Budget, exhausted_status, finish
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.result import SearchResult, Status
-from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry
+from ocplan.search.space import SID_BITS, SID_MASK, StateRegistry, loop_tables
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
@@ -41,12 +41,8 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
             return plain(state), ()
     succ = (successors or SuccessorGenerator(task)).function
     safe = heuristic.safe_dead_ends
-    keep = [~d for d in task.del_mask]
-    step = task.finish_step
-    adds = task.add_mask
+    keep, step, adds, cost, gm, gn = loop_tables(task)
     neg = task.neg_mask
-    cost = task.cost
-    gm, gn = task.goal_mask, task.goal_neg_mask
     reg = StateRegistry(task.init)
     index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
     index_get = index.get

@@ -53,6 +53,15 @@ class StateRegistry:
         return ops
 
 
+def loop_tables(task: GroundTask) -> tuple:
+    """What a search loop binds to local names, once per search: per operator
+    the mask that keeps the facts it does not delete and its add mask, the
+    task's ``finish_step`` (None for STRIPS), the costs, and the goal masks.
+    ``keep, step, adds, cost, gm, gn = loop_tables(task)``."""
+    return ([~d for d in task.del_mask], task.finish_step, task.add_mask, task.cost,
+            task.goal_mask, task.goal_neg_mask)
+
+
 def make_plan(task: GroundTask, op_ids: list[int]) -> Plan:
     """The lifted plan of a sequence of operator ids; cost = sum of their costs."""
     ops = task.operators

@@ -135,8 +135,6 @@ class GroundTask:
                  derived: tuple[int, ...] = (), stats: object = None,
                  symmetry: object = None, symmetry_info: dict | None = None) -> None:
         set_ = object.__setattr__
-        set_(self, "symmetry", symmetry)
-        set_(self, "symmetry_info", symmetry_info)
         set_(self, "axioms", axioms)
         set_(self, "derived", derived)
         set_(self, "facts", facts)
@@ -147,6 +145,7 @@ class GroundTask:
         set_(self, "unit_cost", unit_cost)
         set_(self, "name", name)
         set_(self, "stats", stats)
+        self.__dict__.update(symmetry=symmetry, symmetry_info=symmetry_info)
         ops = operators
         set_(self, "pre_mask", [mask(o.pre) for o in ops])
         set_(self, "neg_mask", [mask(o.pre_neg) for o in ops])
