@@ -1,6 +1,6 @@
 """Symbol grounding: scene -> predicate truth values (Agostini and Lee, section
-"State abstraction using probability density functions"; design note
-shared/design/grounding.md).
+"State abstraction using probability density functions"; how it works:
+docs/grounding.md).
 
 Modules (numpy, scipy and pybullet are imported only by these, never by
 ``import ocplan`` or the planning path):

@@ -2,7 +2,7 @@
 
 For every step the world is rebuilt from scratch from the nominal poses (the
 ideal poses the symbolic steps imply), settled briefly, checked, then simulated
-under gravity (validation.md §3).  Rebuilding per step keeps the replay
+under gravity (docs/validation.md, section 3).  Rebuilding per step keeps the replay
 deterministic: the same plan gives the same verdict and the same figures.
 
 Before every step (reported only when it fails):
@@ -70,7 +70,7 @@ GROUND_Z = -0.5  # a floor far below the table, so a fall ends somewhere
 
 @dataclass(frozen=True)
 class PhysicsConfig:
-    """Thresholds and engine settings (defaults from validation.md §3.3-§3.6)."""
+    """Thresholds and engine settings (docs/validation.md, sections 3.3 and 3.4)."""
 
     time_step: float = 1.0 / 240.0
     settle_s: float = 0.1            # settle the pre-state before measuring the baseline
