@@ -15,22 +15,22 @@ from time import perf_counter
 
 
 def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable], rent: float,
-                calibrate: int = 0, after_calls: int | None = None) -> Callable:
+                calibrate: int = 0, compile_after: int | None = None) -> Callable:
     """A function ``x -> cheap(x)`` (``cheap = make_cheap()``) that switches to
     ``buy()``'s function.
 
     - ``rent``: seconds spent in ``cheap`` before ``buy()`` is called;
     - ``calibrate=N``: the fast function is not always faster, so after
       buying, the next N calls run both, timed, and the faster one is kept;
-    - ``after_calls=N`` (tests, fixed rules): no timing, buy after the N-th
+    - ``compile_after=N`` (tests, fixed rules): no timing, buy after the N-th
       call; 0 buys at once and returns the fast function itself (``cheap``
       is then never made).
     """
-    if after_calls is not None and after_calls <= 0:
+    if compile_after is not None and compile_after <= 0:
         return buy()
     cheap = make_cheap()
     chosen: list = [None]  # the function answering from now on, once decided
-    if after_calls is not None:
+    if compile_after is not None:
         calls = [0]
 
         def counted(x, chosen=chosen, calls=calls, cheap=cheap):
@@ -38,7 +38,7 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
             if f is not None:
                 return f(x)
             calls[0] += 1
-            if calls[0] >= after_calls:
+            if calls[0] >= compile_after:
                 chosen[0] = buy()
             return cheap(x)
 

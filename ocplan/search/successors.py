@@ -5,39 +5,28 @@ per task and compiles it to one Python function, so a state costs one test per
 tree node reached instead of one mask test per operator.  ``NaiveSuccessors``
 scans every operator; it is the reference the fast one is tested against.
 
-Tree shape: every operator's literals (positive and negative preconditions)
-are sorted by a global rank: literals that rarely hold first (measured on a
-few seeded random walks), so a failing test prunes a whole subtree early; ties
-go to the literal shared by more operators.  A node holds the
-operators that have consumed the same literal prefix; operators with no
-literal left are applicable once the node is reached, the others are grouped
-by their next literal, one ``if`` per group.  Groups sit side by side, so the
-nesting depth is the number of literals of one operator (capped, see
-``MAX_DEPTH``) and not the number of facts.
-
-The generated code tests bits on ``s.to_bytes(...)``: indexing a ``bytes``
-object and masking with a small int allocates nothing, whereas ``s & (1 << k)``
-builds a new big int per test.
+The tree (``ocplan.search.decision_tree``) tests an operator's literals
+(positive and negative preconditions) rarest first: literals that rarely hold
+(measured on a few seeded random walks) come first, so a failing test prunes
+a whole subtree early; ties go to the literal shared by more operators.
 """
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 
+from ocplan.search.decision_tree import compile_tree, literal_frequencies
+from ocplan.search.rent import rent_or_buy
 from ocplan.task.strips import GroundTask, bits
-
-# Literal encoding used while building the tree: 2*f for "fact f holds",
-# 2*f + 1 for "fact f does not hold".
-MAX_DEPTH = 40  # literals per operator tested in the tree; the rest by masks
 
 
 def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
     """``state -> sorted applicable operator ids`` without a tree: each operator
     is filed under its positive precondition needed by the fewest operators
     (as a rule a rarely true fact), and a state checks only the operators filed
-    under its true facts.  Built in ~25 ms for 18k operators, ~0.1 ms per state
-    there (a full scan: ~2 ms; the compiled tree: ~0.8 s to build).  The
-    latest task's index is kept, so the search and the plan post-processing
-    build it once."""
+    under its true facts.  It takes far less to build than the compiled tree
+    and answers far faster than a full scan.  The latest task's index is
+    kept, so the search and the plan post-processing build it once."""
     ref, fn = _latest_index
     if ref is not None and ref() is task:
         return fn
@@ -62,8 +51,6 @@ def indexed_applicable(task: GroundTask) -> Callable[[int], list[int]]:
         r.sort()
         return r
 
-    import weakref
-
     _latest_index[0], _latest_index[1] = weakref.ref(task), applicable
     return applicable
 
@@ -81,14 +68,12 @@ class NaiveSuccessors:
         return [o for o, pm, nm in self._ops if (state & pm) == pm and not (state & nm)]
 
 
-# The tree costs 6-12 us per literal to compile (oc stacking, 102k literals:
-# 0.64 s) and saves 1-40 us per call over the operator index, so it pays off
-# only after thousands of calls (measured break-even: 1.7k on tpp p06, 16k on
-# oc stacking).  The index answers until the time spent in it reaches
-# TREE_SECONDS_PER_LITERAL per literal, about half the compilation (as in ski
-# rental; half, because searches that get that far tend to go on: blind A* on
-# paper-16 makes 71k calls).
-TREE_SECONDS_PER_LITERAL = 4e-6
+# The tree saves a little per call over the operator index but costs a lot
+# to compile, so it pays off only after thousands of calls.  The index answers
+# until the time spent in it reaches INDEX_SECONDS_PER_LITERAL per tree
+# literal, about half the tree's compilation time (ski rental; half, because
+# searches that get that far tend to go on).
+INDEX_SECONDS_PER_LITERAL = 4e-6
 
 
 class SuccessorGenerator:
@@ -101,15 +86,13 @@ class SuccessorGenerator:
     """
 
     def __init__(self, task: GroundTask, compile_after: int | None = None) -> None:
-        from ocplan.search.rent import rent_or_buy
-
         self.task = task
         self.n_ops = len(task.operators)
         self.source: str | None = None
         self._tree: Callable[[int], list[int]] | None = None
         literals = sum(len(op.pre) + len(op.pre_neg) for op in task.operators)
         self._fn = rent_or_buy(lambda: indexed_applicable(task), self._compile,
-                               literals * TREE_SECONDS_PER_LITERAL, after_calls=compile_after)
+                               literals * INDEX_SECONDS_PER_LITERAL, compile_after=compile_after)
 
     def _compile(self) -> Callable[[int], list[int]]:
         task = self.task
@@ -124,10 +107,7 @@ class SuccessorGenerator:
             return [f"if (state & {pre_mask[o]}) == {pre_mask[o]} and not state & {neg_mask[o]}:",
                     f"    r.append({o})"]
 
-        freq: dict[int, int] = {}
-        for ls in lits:
-            for lit in ls:
-                freq[lit] = freq.get(lit, 0) + 1
+        freq = literal_frequencies(lits)
         prob = sample_fact_probabilities(task)
 
         def rarest_first(lit: int) -> tuple:
@@ -177,87 +157,3 @@ def sample_fact_probabilities(task: GroundTask, n_states: int = 100, walk: int =
         if not task.operators or not naive(task.init):
             break
     return [c / max(1, seen) for c in counts]
-
-
-def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[str],
-                 leaf: Callable[[list[int]], list[str]], deep: Callable[[int], list[str]],
-                 result: str, key: Callable[[int], object] | None = None,
-                 epilogue: tuple[str, ...] = ()) -> tuple[str, Callable]:
-    """Compile a decision tree over the items' literals to ``name(state)``.
-
-    ``literals[i]`` are item i's conditions (2*f: f holds, 2*f + 1: f does not);
-    ``leaf(items)`` gives the code run when all of ``items``' literals hold,
-    ``deep(item)`` the code (with its own test) for an item whose literals go
-    past ``MAX_DEPTH``; ``init`` lines start the function, ``result`` is returned.
-    Returns the source and the function.
-    """
-    freq: dict[int, int] = {}
-    for ls in literals:
-        for lit in ls:
-            freq[lit] = freq.get(lit, 0) + 1
-    # Most frequent literal first: items share long prefixes near the root.
-    # Ties by literal id keep the tree independent of dict order.
-    order = sorted(freq, key=key or (lambda lit: (-freq[lit], lit)))
-    rank = {lit: i for i, lit in enumerate(order)}
-    seqs = [sorted(set(ls), key=rank.__getitem__) for ls in literals]
-
-    nbytes = max(1, (n_facts + 7) // 8)
-    out: list[str] = [f"def {name}(state):", f"    b = state.to_bytes({nbytes}, 'little')"]
-    out += ["    " + line for line in init]
-
-    def emit(items: list[int], depth: int, indent: str) -> None:
-        done = [i for i in items if len(seqs[i]) == depth]
-        if done:
-            out.extend(indent + line for line in leaf(done))
-        rest = [i for i in items if len(seqs[i]) > depth]
-        if depth == MAX_DEPTH:
-            # Past the depth cap: the items test their own whole masks.
-            for i in rest:
-                out.extend(indent + line for line in deep(i))
-            return
-        groups: dict[int, list[int]] = {}
-        for i in rest:
-            groups.setdefault(seqs[i][depth], []).append(i)
-        ordered = sorted(groups, key=rank.__getitem__)
-        # Positive tests on the same byte share one test of the whole byte
-        # (``if (x := b[i]):``): a zero byte skips all of them at once.
-        by_byte: dict[int, list[int]] = {}
-        for lit in ordered:
-            if not lit & 1:
-                by_byte.setdefault(lit >> 4, []).append(lit)
-        var = f"x{depth}"
-        for lit in ordered:
-            fact = lit >> 1
-            if lit & 1:
-                out.append(f"{indent}if not b[{fact >> 3}] & {1 << (fact & 7)}:")
-                body(groups[lit], depth, indent + "    ")
-                continue
-            shared = by_byte.pop(fact >> 3, None)
-            if shared is None:
-                continue  # emitted with the first literal of its byte
-            if len(shared) == 1:
-                out.append(f"{indent}if b[{fact >> 3}] & {1 << (fact & 7)}:")
-                body(groups[lit], depth, indent + "    ")
-                continue
-            out.append(f"{indent}if {var} := b[{fact >> 3}]:")
-            mark = len(out)
-            for member in shared:
-                out.append(f"{indent}    if {var} & {1 << ((member >> 1) & 7)}:")
-                body(groups[member], depth, indent + "        ")
-            if len(out) == mark:
-                out.pop()
-
-    def body(items: list[int], depth: int, indent: str) -> None:
-        """The subtree under a test just emitted; drops the test if empty."""
-        mark = len(out)
-        emit(items, depth + 1, indent)
-        if len(out) == mark:
-            out.pop()
-
-    emit(list(range(len(literals))), 0, "    ")
-    out += ["    " + line for line in epilogue]
-    out.append(f"    return {result}")
-    source = "\n".join(out) + "\n"
-    namespace: dict = {}
-    exec(compile(source, f"<ocplan {name} tree>", "exec"), namespace)
-    return source, namespace[name]

@@ -9,6 +9,7 @@ from ocplan.search.heuristics import (
 from ocplan.search.heuristics.base import make_decoder
 from ocplan.task.strips import bits
 
+from search_hff_reference import CountersHFF
 from search_randomtasks import random_task
 from search_reference import optimal_cost, reachable_states
 from search_toytasks import (
@@ -106,7 +107,7 @@ def test_admissible_heuristics_never_exceed_the_optimal_cost(seed, costs):
 def test_layered_and_dijkstra_hff_agree_on_dead_ends_and_goal_zero():
     for seed in range(20):
         task = random_task(seed, n_facts=7, n_ops=14)
-        layered, general = HFFHeuristic(task, "counters"), HFFHeuristic(task, "hadd")
+        layered, general = CountersHFF(task), HFFHeuristic(task, "hadd")
         for s in reachable_states(task):
             a, b = layered(s), general(s)
             assert (a == math.inf) == (b == math.inf)
@@ -126,23 +127,25 @@ def test_decoder_matches_bits(n):
 
 
 def test_bitmask_hmax_equals_dijkstra_hmax_on_unit_costs():
-    from ocplan.search.heuristics.relaxation import RelaxedTask, _hmax_function
+    from ocplan.search.heuristics.dijkstra import heap_exploration, hmax_value
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     for seed in range(30):
         task = random_task(seed, n_facts=8, n_ops=16)
         masks = HMaxHeuristic(task)
-        dijkstra = _hmax_function(RelaxedTask(task))
+        dijkstra = heap_exploration(RelaxedTask(task), hmax_value, "max", supporters=False)
         for s in reachable_states(task):
             assert masks(s) == dijkstra(s)
 
 
-@pytest.mark.parametrize("variant", HFFHeuristic.VARIANTS)
+@pytest.mark.parametrize("variant", HFFHeuristic.VARIANTS + ("counters",))
 def test_hff_variants_give_valid_relaxed_plans(variant):
-    """Every variant's relaxed plan, applied in the relaxation from the state in
-    some order, reaches the goal; preferred operators are applicable."""
+    """Every variant's relaxed plan (the reference's too), applied in the
+    relaxation from the state in some order, reaches the goal; preferred
+    operators are applicable."""
     for seed in range(30):
         task = random_task(seed, n_facts=8, n_ops=16)
-        hff = HFFHeuristic(task, variant)
+        hff = CountersHFF(task) if variant == "counters" else HFFHeuristic(task, variant)
         for s in reachable_states(task):
             h, plan = hff.plan_function(s)
             if h == math.inf:
@@ -184,7 +187,8 @@ def test_hff_bucket_queue_overflow_to_heap():
 
 
 def test_compiled_relaxed_step_equals_scanning():
-    from ocplan.search.heuristics.relaxation import RelaxedTask, relaxed_step_function
+    from ocplan.search.heuristics.layers import relaxed_step_function
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     for seed in range(20):
         task = random_task(seed, n_facts=9, n_ops=25)
@@ -203,11 +207,12 @@ def test_compiled_relaxed_step_equals_scanning():
 @pytest.mark.parametrize("seed", range(40))
 @pytest.mark.parametrize("costs", [False, True])
 def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
-    from ocplan.search.heuristics.relaxation import RelaxedTask, _hadd_function
+    from ocplan.search.heuristics.dijkstra import hadd_value, heap_exploration
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     task = random_task(seed, n_facts=8, n_ops=18, costs=costs, zero_costs=costs)
     fast = HAddHeuristic(task)
-    heap = _hadd_function(RelaxedTask(task))
+    heap = heap_exploration(RelaxedTask(task), hadd_value, "sum", supporters=False)
     for s in reachable_states(task):
         assert fast(s) == heap(s), s
         h, preferred = fast.preferred_function(s)
@@ -221,14 +226,13 @@ def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
 
 @pytest.mark.parametrize("seed", range(20))
 def test_pending_list_layers_equal_the_compiled_steps(seed):
-    from ocplan.search.heuristics.relaxation import (
-        RelaxedTask, layer_builder, relaxed_layers_function,
-    )
+    from ocplan.search.heuristics.layers import layer_builder, relaxed_layers_function
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     task = random_task(seed, n_facts=9, n_ops=25)
     rt = RelaxedTask(task)
     pending = relaxed_layers_function(task, rt)
-    compiled = layer_builder(task, rt, switch_after=0)
+    compiled = layer_builder(task, rt, compile_after=0)
     gm = task.goal_mask
     for s in range(1 << 9):
         if (s & gm) != gm:
@@ -239,10 +243,9 @@ def test_pending_list_layers_equal_the_compiled_steps(seed):
 def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypatch):
     """The builder switches between pending lists and the compiled tree by
     measured speed; whichever it picks, the layers are the pending lists' ones."""
-    from ocplan.search.heuristics import relaxation
-    from ocplan.search.heuristics.relaxation import (
-        RelaxedTask, layer_builder, relaxed_layers_function,
-    )
+    from ocplan.search.heuristics import layers
+    from ocplan.search.heuristics.layers import layer_builder, relaxed_layers_function
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     task = random_task(seed, n_facts=9, n_ops=25)
     rt = RelaxedTask(task)
@@ -250,7 +253,7 @@ def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypat
     gm = task.goal_mask
     states = [s for s in range(1 << 9) if (s & gm) != gm]
     for estimate in (0.0, 1e-3, 1.0):  # compile at once, after a while, never
-        monkeypatch.setattr(relaxation, "TREE_SECONDS_PER_LITERAL", estimate)
+        monkeypatch.setattr(layers, "TREE_BUILD_SECONDS_PER_LITERAL", estimate)
         timed = layer_builder(task, rt)
         for s in states + states:
             assert timed(s) == pending(s)
@@ -260,14 +263,14 @@ def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypat
 def test_ff_difficulty_grouped_and_flat_achiever_scans_choose_the_same(seed, monkeypatch):
     """Achievers grouped by a key precondition are a speed-up only: every state
     gets the same relaxed plan as with the plain scan in rank order."""
-    from ocplan.search.heuristics import relaxation
+    from ocplan.search.heuristics import hff
 
     task = random_task(seed, n_facts=9, n_ops=40, neg=False)
     gm = task.goal_mask
-    monkeypatch.setattr(relaxation, "GROUP_ACHIEVERS_OVER", 1 << 30)
+    monkeypatch.setattr(hff, "GROUP_ACHIEVERS_OVER", 1 << 30)
     flat = HFFHeuristic(task, "difficulty").plan_function
-    monkeypatch.setattr(relaxation, "GROUP_ACHIEVERS_OVER", 0)
-    monkeypatch.setattr(relaxation, "GROUP_SIZE_AT_LEAST", 1)
+    monkeypatch.setattr(hff, "GROUP_ACHIEVERS_OVER", 0)
+    monkeypatch.setattr(hff, "GROUP_SIZE_AT_LEAST", 1)
     grouped = HFFHeuristic(task, "difficulty").plan_function
     for s in range(1 << 9):
         if (s & gm) != gm:
@@ -278,15 +281,15 @@ def test_ff_difficulty_grouped_and_flat_achiever_scans_choose_the_same(seed, mon
 def test_ff_difficulty_one_precondition_achievers_by_mask_choose_the_same(seed, monkeypatch):
     """The mask test for one-precondition achievers is a speed-up only: the same
     relaxed plans as testing each achiever in rank order."""
-    from ocplan.search.heuristics import relaxation
+    from ocplan.search.heuristics import hff
 
     base = random_task(seed, n_facts=9, n_ops=60, neg=False)
     # Without precondition-free operators (which turn the mask test off).
     task = base.replace(operators=tuple(op for op in base.operators if op.pre))
     gm = task.goal_mask
-    monkeypatch.setattr(relaxation, "SINGLES_AT_LEAST", 1 << 30)
+    monkeypatch.setattr(hff, "SINGLES_AT_LEAST", 1 << 30)
     each = HFFHeuristic(task, "difficulty").plan_function
-    monkeypatch.setattr(relaxation, "SINGLES_AT_LEAST", 1)
+    monkeypatch.setattr(hff, "SINGLES_AT_LEAST", 1)
     by_mask = HFFHeuristic(task, "difficulty").plan_function
     checked = 0
     for s in range(1 << 9):

@@ -13,6 +13,7 @@ from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.instantiate import instantiate
 from ocplan.task.strips import GroundTask
 
+from search_lmcut_reference import check_round
 from search_randomtasks import random_task
 from search_reference import optimal_cost, reachable_states
 from search_toytasks import op
@@ -38,7 +39,7 @@ def load(ipc_dir, domain, problem) -> GroundTask:
                          ids=[f"{d}-{p}" for d, p, _, _ in KNOWN])
 def test_initial_value_at_least_known(ipc_dir, domain, problem, at_least, optimum):
     task = load(ipc_dir, domain, problem)
-    h = LMCutHeuristic(task, check_hmax=True)(task.init)
+    h = LMCutHeuristic(task, check_round=check_round)(task.init)
     assert h >= at_least
     if optimum is not None:
         assert h <= optimum
@@ -67,11 +68,11 @@ def random_walk_states(task: GroundTask, n: int, seed: int = 0) -> list[int]:
 ])
 def test_incremental_parts_equal_references_on_ipc_states(ipc_dir, domain, problem):
     task = load(ipc_dir, domain, problem)
-    checked = LMCutHeuristic(task, check_hmax=True)
+    checked = LMCutHeuristic(task, check_round=check_round)
     plain = LMCutHeuristic(task)
     hmax = HMaxHeuristic(task)
     for s in random_walk_states(task, 12):
-        value = checked(s)  # raises AssertionError on any mismatch
+        value = checked(s)  # check_round raises AssertionError on any mismatch
         assert value == plain(s)
         assert value >= hmax(s)
 
@@ -81,7 +82,7 @@ def test_incremental_parts_equal_references_on_ipc_states(ipc_dir, domain, probl
 def test_admissible_and_consistent_with_references_on_random_tasks(seed, kind):
     task = random_task(seed, n_facts=8, n_ops=18, neg=kind == "unit",
                        costs=kind != "unit", zero_costs=kind == "zero_costs")
-    lmcut = LMCutHeuristic(task, check_hmax=True)
+    lmcut = LMCutHeuristic(task, check_round=check_round)
     hmax = HMaxHeuristic(task)
     for s in reachable_states(task):
         h = lmcut(s)
@@ -101,7 +102,7 @@ def test_fork_with_a_shared_achiever():
         operators=(op("get-a", pre=(0,), add=(1,), cost=2), op("get-b", pre=(0,), add=(2,), cost=3),
                    op("get-both", pre=(0,), add=(1, 2), cost=4)),
         init=0b001, goal=(1, 2), unit_cost=False)
-    assert LMCutHeuristic(task, check_hmax=True)(task.init) == 4 == optimal_cost(task)
+    assert LMCutHeuristic(task, check_round=check_round)(task.init) == 4 == optimal_cost(task)
 
 
 def visit_all_task(width: int, start: tuple[int, int]) -> GroundTask:
@@ -127,7 +128,7 @@ def test_visit_all_gets_one_landmark_per_cell(width, start):
     already-cut goal as the precondition choice on ties merged landmarks:
     6, 11, 6 and 16 before the least-dropped tie rule."""
     task = visit_all_task(width, start)
-    h = LMCutHeuristic(task, check_hmax=True)(task.init)
+    h = LMCutHeuristic(task, check_round=check_round)(task.init)
     assert h == width * width - 1
     if width == 3:
         assert h <= optimal_cost(task)

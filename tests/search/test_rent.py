@@ -17,13 +17,13 @@ class Recorder:
 
 def test_buy_at_once_returns_the_fast_function_itself():
     fast = Recorder("fast")
-    assert rent_or_buy(lambda: Recorder("cheap"), lambda: fast, rent=1.0, after_calls=0) is fast
+    assert rent_or_buy(lambda: Recorder("cheap"), lambda: fast, rent=1.0, compile_after=0) is fast
 
 
 def test_buy_after_a_number_of_calls():
     cheap, fast = Recorder("cheap"), Recorder("fast")
     bought = []
-    f = rent_or_buy(lambda: cheap, lambda: bought.append(1) or fast, rent=1e9, after_calls=3)
+    f = rent_or_buy(lambda: cheap, lambda: bought.append(1) or fast, rent=1e9, compile_after=3)
     assert [f(i)[0] for i in range(6)] == ["cheap"] * 3 + ["fast"] * 3
     assert bought == [1]
 

@@ -2,9 +2,8 @@ import random
 
 import pytest
 
-from ocplan.search.successors import (
-    MAX_DEPTH, NaiveSuccessors, SuccessorGenerator, indexed_applicable,
-)
+from ocplan.search.decision_tree import MAX_DEPTH
+from ocplan.search.successors import NaiveSuccessors, SuccessorGenerator, indexed_applicable
 from ocplan.task.strips import GroundTask, Operator
 
 from search_randomtasks import big_random_task, random_task
@@ -93,7 +92,7 @@ def test_timed_switch_compiles_once_the_index_has_cost_the_estimate(estimate, co
                                                                    monkeypatch):
     from ocplan.search import successors
 
-    monkeypatch.setattr(successors, "TREE_SECONDS_PER_LITERAL", estimate)
+    monkeypatch.setattr(successors, "INDEX_SECONDS_PER_LITERAL", estimate)
     task = random_task(4, n_facts=9, n_ops=25)
     gen, naive = SuccessorGenerator(task), NaiveSuccessors(task)
     for s in reachable_states(task):

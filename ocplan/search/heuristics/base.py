@@ -86,7 +86,7 @@ def preferred_in_task(preferred_function, owner: list[int] | None):
 
 # Decoding a bitmask state into its fact ids.  Per byte position a table maps the
 # byte's value to the fact ids it holds: one C-level list extension per
-# non-zero byte (about 3 us for 40 facts of 400, half of a bit-twiddling loop).
+# non-zero byte, about half the time of a bit-twiddling loop.
 _TABLE_LIMIT_BYTES = 256  # up to 2048 facts: tables of 256 x 256 tuples at most
 
 _BYTE_BITS = tuple(tuple(k for k in range(8) if b >> k & 1) for b in range(256))
@@ -97,8 +97,7 @@ _decoders: dict[int, Callable[[int], list[int]]] = {}
 
 def make_decoder(n_facts: int) -> Callable[[int], list[int]]:
     """A function ``state -> sorted list of the fact ids set in state``.  One per
-    fact count is kept: its tables take milliseconds to build (8 ms for 440
-    facts) and the heuristic, the successor generator and the plan
+    fact count is kept: its tables take milliseconds to build, and the heuristic, the successor generator and the plan
     post-processing of a task all need one."""
     decode = _decoders.get(n_facts)
     if decode is None:

@@ -26,16 +26,15 @@ Cost per state: the zone is small and deep, so step 3 does not explore the
 whole relaxed task again each round: the first hmax exploration records a
 derivation of every reachable fact (``sup``), and a round only revisits the
 facts whose derivation passes through the zone, re-deriving those that have
-another way (delete and re-derive; exact, and 1.4-9x faster per call than a
-fresh forward exploration per round: miconic p05 7.3 -> 0.8 ms, blocks p04
-0.9 -> 0.65 ms; no gain on grid, where most facts lie behind the zone).
-hmax is computed in full once per state (a
-bucket queue); after each cut it is updated incrementally from the cut's effects:
-values only drop, and an operator is re-examined only when its precondition
-choice drops.  Among preconditions of equal hmax, the re-examination picks the
-one whose hmax dropped least in this state's rounds (a fact not yet reached
-through cut operators): choosing an already-cut fact drags the zone deeper and
-merges several landmarks into one (visitall p03: 16 -> 24 = h*).
+another way (delete and re-derive; exact, and faster than a fresh forward
+exploration per round except where most facts lie behind the zone).
+hmax is computed in full once per state (a bucket queue); after each cut it
+is updated incrementally from the cut's effects: values only drop, and an
+operator is re-examined only when its precondition choice drops.  Among
+preconditions of equal hmax, the re-examination picks the one whose hmax
+dropped least in this state's rounds (a fact not yet reached through cut
+operators): choosing an already-cut fact drags the zone deeper and merges
+several landmarks into one.
 
 Static simplification, exact for LM-cut: add effects that are also
 preconditions are dropped, operators left without effects are dropped,
@@ -43,12 +42,12 @@ relaxed-identical operators (same preconditions and effects) are merged,
 keeping the cheapest (both would always be in the same cuts), and operators
 irrelevant to the goal (not achieving a goal or a precondition of a relevant
 operator) are dropped: the goal zone, the cut and the hmax values of relevant
-facts never involve them (rovers p03: 144 -> 76 operators, satellite p05
-1473 -> 1135).
+facts never involve them.
 """
 from __future__ import annotations
 
 from heapq import heappop, heappush
+from itertools import chain
 
 from ocplan.search.heuristics.base import INF, Heuristic, make_decoder
 from ocplan.task.strips import GroundTask
@@ -99,9 +98,12 @@ class LMCutHeuristic(Heuristic):
     admissible = True
     consistent = False
 
-    def __init__(self, task: GroundTask, check_hmax: bool = False) -> None:
-        """``check_hmax`` (for tests) recomputes hmax from scratch after every
-        round and raises AssertionError if the incremental values differ."""
+    def __init__(self, task: GroundTask, check_round=None) -> None:
+        """``check_round`` (for tests): called after every round as
+        ``check_round(pre, adds, cost, facts, status, cut, dist, pcf)`` (the
+        relaxed operators with the artificial facts, the state's facts,
+        ``status[f] == 1`` for the goal zone, the cut, the updated hmax values
+        and precondition choices); it raises on a wrong incremental result."""
         super().__init__(task)
         if task.is_adl:
             from ocplan.errors import UnsupportedFeature
@@ -109,46 +111,10 @@ class LMCutHeuristic(Heuristic):
             raise UnsupportedFeature(
                 "the lmcut heuristic does not handle conditional effects or derived "
                 "predicates; use hmax or blind for optimal search (--optimal picks hmax)")
-        self.function = _lmcut_function(task, check_hmax)
+        self.function = _lmcut_function(task, check_round)
 
 
-def hmax_from_scratch(pre, adds, cost, facts, n_all: int) -> list[float]:
-    """hmax by plain fixpoint iteration (slow; the reference for check_hmax)."""
-    dist = [INF] * n_all
-    for f in facts:
-        dist[f] = 0
-    changed = True
-    while changed:
-        changed = False
-        for o, p in enumerate(pre):
-            value = max([dist[q] for q in p]) + cost[o]
-            for a in adds[o]:
-                if value < dist[a]:
-                    dist[a] = value
-                    changed = True
-    return dist
-
-
-def cut_from_scratch(pre, adds, in_zone: list[bool], facts) -> list[int]:
-    """Step 3 by a plain forward exploration (the reference for check_hmax):
-    the sorted operators applicable outside the zone with an effect in it."""
-    reached = set(facts)
-    cut: set[int] = set()
-    changed = True
-    while changed:
-        changed = False
-        for o, p in enumerate(pre):
-            if o in cut or not all(q in reached for q in p):
-                continue
-            if any(in_zone[a] for a in adds[o]):
-                cut.add(o)
-            elif not reached.issuperset(adds[o]):
-                reached.update(adds[o])
-                changed = True
-    return sorted(cut)
-
-
-def _lmcut_function(task: GroundTask, check_hmax: bool = False):
+def _lmcut_function(task: GroundTask, check_round=None):
     n = task.n_facts
     fact_i, fact_g = n, n + 1
     n_all = n + 2
@@ -183,7 +149,7 @@ def _lmcut_function(task: GroundTask, check_hmax: bool = False):
               pre_of=tuple(tuple(x) for x in pre_of), add_of=tuple(tuple(x) for x in add_of),
               adds=tuple(adds), base_costs=costs, shift=shift, fmask=(1 << shift) - 1,
               heappush=heappush, heappop=heappop, bk=buckets, use_buckets=use_buckets,
-              pre=tuple(pre), check_hmax=check_hmax):
+              pre=tuple(pre), check_round=check_round, chain=chain):
         facts = decode(state)
         facts.append(fact_i)  # the largest id: the list stays sorted
         cost = base_costs[:]
@@ -270,14 +236,7 @@ def _lmcut_function(task: GroundTask, check_hmax: bool = False):
                         if sup[a] == o and not status[a]:
                             status[a] = 2
                             marked.append(a)
-            for z in zone:
-                for o in pre_of[z]:
-                    blocked[o] += 1
-                    for a in adds[o]:
-                        if sup[a] == o and not status[a]:
-                            status[a] = 2
-                            marked.append(a)
-            for b in marked:  # grows while it is walked
+            for b in chain(zone, marked):  # marked grows while it is walked
                 for o in pre_of[b]:
                     blocked[o] += 1
                     for a in adds[o]:
@@ -310,10 +269,6 @@ def _lmcut_function(task: GroundTask, check_hmax: bool = False):
                     if not blocked[o] & PRE_MASK and pcf[o] >= 0:
                         blocked[o] = 1  # once
                         cut.append(o)
-            if check_hmax:
-                in_zone = [x == 1 for x in status]
-                assert sorted(cut) == cut_from_scratch(pre, adds, in_zone, facts), \
-                    "delete-and-rederive cut differs from a fresh exploration"
             # 4. The cut's cost; the zero-cost goal operator never is in a cut
             # (its choice is in the zone), so m > 0 and every round makes at
             # least one more operator free: at most n_ops rounds.
@@ -356,11 +311,8 @@ def _lmcut_function(task: GroundTask, check_hmax: bool = False):
                         if oc < dist[a]:
                             dist[a] = oc
                             heappush(queue, (oc << shift) | a)
-            if check_hmax:
-                exact = hmax_from_scratch(pre, adds, cost, facts, len(dist))
-                assert dist == exact, "incremental hmax differs from a fresh computation"
-                assert all(dist[pcf[o]] == max([dist[q] for q in pre[o]])
-                           for o in range(len(pre)) if pcf[o] >= 0), "a choice is not a maximum"
+            if check_round is not None:
+                check_round(pre, adds, cost, facts, status, cut, dist, pcf)
         return h
 
     return lmcut

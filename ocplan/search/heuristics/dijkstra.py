@@ -1,0 +1,243 @@
+"""The Dijkstra-style exploration of the delete relaxation (generalised
+Dijkstra): the cost of every fact until the goals are reached, an operator's
+cost being the sum (hadd) or the maximum (hmax) of its preconditions' costs
+plus its own.
+
+Per call: one copy of the distance list and of the operators' packed
+counters, then facts leave the queue in cost order; the exploration stops as
+soon as every goal is reached.  Two queues:
+
+- ``heap_exploration``: a heap of ``cost << shift | fact`` ints, any
+  non-negative integer costs; sum or max, best supporters recorded or not;
+- ``bucket_exploration``: sums of small integer costs (``small_costs``), one
+  list per cost (appends instead of heap operations); facts of equal cost
+  leave in the order they were reached (FIFO), as in pyperplan and Fast
+  Downward, so its best supporters are theirs.
+
+One int per operator packs two counters: the sum of its reached
+preconditions' costs above ``count_bits``, the number of preconditions still
+unreached below; one list update per (fact, operator) instead of two.  For
+max the costs part stays 0: facts leave in cost order, so the precondition
+reached last has the largest cost.
+
+A ``finish(goals, sup, pre, costs, dist)`` function makes the result once the
+goals are reached (``hadd_value``, ``hmax_value``, ``relaxed_plan``,
+``hadd_and_plan``); its ``empty`` and ``unreachable`` attributes are the
+results without goals and with an unreachable goal.
+
+The tables are default arguments of the returned functions: inside the call
+they are local variables (LOAD_FAST), the cheapest lookup CPython has.
+"""
+from __future__ import annotations
+
+from heapq import heappop, heappush
+
+from ocplan.search.heuristics.base import INF
+from ocplan.search.heuristics.relaxed_task import RelaxedTask, extract_plan
+
+# The bucket queue is used when operator costs are at most BUCKET_MAX_COST
+# (larger ones leave most buckets empty); buckets cover costs below
+# BUCKET_LIMIT, a heap the rest (hadd can grow exponentially).
+BUCKET_MAX_COST = 100
+BUCKET_LIMIT = 1024
+
+
+def _answers(empty, unreachable):
+    def mark(finish):
+        finish.empty, finish.unreachable = empty, unreachable
+        return finish
+    return mark
+
+
+@_answers(empty=0, unreachable=INF)
+def hadd_value(goals, sup, pre, costs, dist):
+    """hadd: the sum of the goals' costs."""
+    return sum([dist[g] for g in goals])
+
+
+@_answers(empty=0, unreachable=INF)
+def hmax_value(goals, sup, pre, costs, dist):
+    """hmax: the largest of the goals' costs."""
+    return max([dist[g] for g in goals])
+
+
+@_answers(empty=(0, ()), unreachable=(INF, ()))
+def relaxed_plan(goals, sup, pre, costs, dist):
+    """hFF: (the cost of the best supporters' relaxed plan, its operators)."""
+    return extract_plan(goals, sup, pre, costs)
+
+
+@_answers(empty=(0, ()), unreachable=(INF, ()))
+def hadd_and_plan(goals, sup, pre, costs, dist):
+    """(hadd, the best supporters' relaxed plan): hadd's preferred operators
+    come from the plan."""
+    return sum([dist[g] for g in goals]), extract_plan(goals, sup, pre, costs)[1]
+
+
+def small_costs(rt: RelaxedTask) -> bool:
+    """Whether the bucket queue handles the task's costs."""
+    return (max(rt.costs, default=0) <= BUCKET_MAX_COST
+            and all(isinstance(c, int) for c in rt.costs))
+
+
+def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
+    """The exploration for sums (hadd, hFF's best supporters): the bucket queue
+    where ``small_costs``, else the heap."""
+    if small_costs(rt):
+        return bucket_exploration(rt, finish)
+    return heap_exploration(rt, finish, "sum", supporters)
+
+
+def heap_exploration(rt: RelaxedTask, finish, combine: str = "sum", supporters: bool = True):
+    """``state -> finish(...)`` by Dijkstra on a heap; ``combine``: "sum" (hadd)
+    or "max" (hmax); ``supporters``: record each fact's best supporter in
+    ``sup`` (for relaxed plans; otherwise ``sup`` is left alone)."""
+    if combine not in ("sum", "max"):
+        raise ValueError(f"combine must be 'sum' or 'max', not {combine!r}")
+    goals, n_goals = rt.goals, len(rt.goals)
+
+    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                packed0=list(rt.pre_count), summing=combine == "sum", record=supporters,
+                pre=rt.pre, adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre, goals=goals,
+                n_goals=n_goals, sup=[-1] * rt.n_facts, shift=rt.shift, rt=rt,
+                heap_phase=heap_phase, heappush=heappush, finish=finish,
+                unreachable=finish.unreachable, empty=finish.empty):
+        if not n_goals:
+            return empty
+        facts = decode(state)
+        dist = inf_dist[:]
+        packed = packed0[:]
+        for f in facts:
+            dist[f] = 0
+        if record:
+            for f in facts:
+                sup[f] = -1
+        heap = facts  # ascending fact ids with cost 0: already a heap
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    if record:
+                        sup[a] = o
+                    heappush(heap, (c << shift) | a)
+        if heap_phase(rt, heap, n_goals, dist, packed, sup, summing, record):
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
+
+    return explore
+
+
+def heap_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list, packed: list[int],
+               sup: list[int], summing: bool, record: bool, heappop=heappop,
+               heappush=heappush) -> int:
+    """Dijkstra on ``heap`` (``cost << shift | fact`` keys) until it is empty
+    or ``todo`` more goals are reached: updates ``dist``, ``packed`` and (when
+    ``record``) ``sup``; returns the number of goals left unreached."""
+    pre_of, adds, costs, is_goal = rt.pre_of, rt.adds, rt.costs, rt.is_goal
+    cbits = rt.count_bits
+    cmask, shift, fmask = (1 << cbits) - 1, rt.shift, rt.fact_mask
+    while heap:
+        key = heappop(heap)
+        f = key & fmask
+        c = key >> shift
+        if c > dist[f]:
+            continue  # stale entry
+        if is_goal[f]:
+            todo -= 1
+            if not todo:
+                break
+        if summing:  # add c to the costs part, count one precondition
+            inc, base = (c << cbits) - 1, 0
+        else:  # count only; c is the largest precondition cost so far
+            inc, base = -1, c
+        for o in pre_of[f]:
+            v = packed[o] + inc
+            packed[o] = v
+            if not v & cmask:
+                oc = (v >> cbits) + base + costs[o]
+                for a in adds[o]:
+                    if oc < dist[a]:
+                        dist[a] = oc
+                        if record:
+                            sup[a] = o
+                        heappush(heap, (oc << shift) | a)
+    return todo
+
+
+def bucket_exploration(rt: RelaxedTask, finish):
+    """``state -> finish(...)`` by Dijkstra for sums on a bucket queue (one
+    list per integer cost below ``BUCKET_LIMIT``, kept between calls), best
+    supporters recorded.  Costs from ``BUCKET_LIMIT`` on go to a heap of
+    ``cost << shift | fact`` ints, processed after the buckets."""
+    goals, n_goals = rt.goals, len(rt.goals)
+    cbits = rt.count_bits
+
+    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                packed0=list(rt.pre_count), cbits=cbits, cmask=(1 << cbits) - 1,
+                pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds, costs=rt.costs,
+                no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
+                n_goals=n_goals, sup=[-1] * rt.n_facts,
+                bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
+                shift=rt.shift, rt=rt, heap_phase=heap_phase, heappush=heappush,
+                finish=finish, unreachable=finish.unreachable, empty=finish.empty):
+        if not n_goals:
+            return empty
+        facts = decode(state)
+        dist = inf_dist[:]
+        packed = packed0[:]
+        for f in facts:
+            dist[f] = 0
+            sup[f] = -1
+        bk[0] += facts
+        top = 0
+        overflow: list[int] = []
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    sup[a] = o
+                    if c < limit:
+                        bk[c].append(a)
+                        if c > top:
+                            top = c
+                    else:
+                        heappush(overflow, (c << shift) | a)
+        todo = n_goals
+        c = 0
+        while c <= top and todo:
+            for f in bk[c]:  # also visits facts appended meanwhile (zero costs)
+                if dist[f] < c:
+                    continue  # reached more cheaply since it was queued here
+                if is_goal[f]:
+                    todo -= 1
+                    if not todo:
+                        break
+                inc = (c << cbits) - 1
+                for o in pre_of[f]:
+                    v = packed[o] + inc
+                    packed[o] = v
+                    if not v & cmask:
+                        oc = (v >> cbits) + costs[o]
+                        for a in adds[o]:
+                            if oc < dist[a]:
+                                dist[a] = oc
+                                sup[a] = o
+                                if oc < limit:
+                                    bk[oc].append(a)
+                                    if oc > top:
+                                        top = oc
+                                else:
+                                    heappush(overflow, (oc << shift) | a)
+            bk[c].clear()
+            c += 1
+        for k in range(c, top + 1):
+            bk[k].clear()
+        if overflow and todo:  # costs >= limit: on a heap
+            todo = heap_phase(rt, overflow, todo, dist, packed, sup, True, True)
+        if todo:
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
+
+    return explore
