@@ -12,9 +12,8 @@ within ``depth`` steps of the plan's states form a graph, and the cheapest
 path from the initial state to a goal state in it replaces the plan when it is
 cheaper; depths 1, 2, ... while each depth improves the plan and the graph
 stays under a node budget (counted in states, so the result never depends on
-the machine's speed).  This finds
-what elimination cannot: a detour replaced by different steps (oc paper-16:
-32 -> 18 steps, hybrid paper-16: 30 -> 16).
+the machine's speed).  This finds what elimination cannot: a detour replaced
+by different steps.
 """
 from __future__ import annotations
 
@@ -48,8 +47,10 @@ def _try_without(task: GroundTask, ops: list[int], skip: int) -> list[int] | Non
     return kept if task.is_goal(state) else None
 
 
-NEIGHBOURHOOD_NODES = 1000  # states per neighbourhood graph (oc paper-16: 32 -> 18 steps at 1000 or 2000)
-MAX_DEPTH = 4
+# States per neighbourhood graph: on the paper's problems a larger graph found
+# no shorter plans, only took longer.
+NEIGHBOURHOOD_NODES = 1000
+NEIGHBOURHOOD_MAX_DEPTH = 4  # deepest neighbourhood tried (each depth must improve the plan)
 
 
 def eliminate_actions(task: GroundTask, plan: Plan, neighbourhood: bool = True,
@@ -69,7 +70,7 @@ def eliminate_actions(task: GroundTask, plan: Plan, neighbourhood: bool = True,
         if better is not ops:
             ops = _eliminate(task, better)
     steps = tuple(PlanStep(task.operators[o].name, task.operators[o].args) for o in ops)
-    return Plan(steps, sum(task.cost[o] for o in ops))
+    return Plan(steps, _plan_cost(task, ops))
 
 
 def _plan_cost(task: GroundTask, ops: list[int]) -> int:
@@ -86,7 +87,7 @@ def improve_by_neighbourhood(task: GroundTask, ops: list[int],
     applicable = indexed_applicable(task)  # no tree to compile for a few thousand states
     known: dict[int, list[int]] = {}  # state -> its applicable operators, kept across
     # depths: the plans of successive depths share most states
-    for depth in range(1, MAX_DEPTH + 1):
+    for depth in range(1, NEIGHBOURHOOD_MAX_DEPTH + 1):
         path, complete = _neighbourhood_shortest(task, applicable, known, best, depth,
                                                  max_nodes, best_cost)
         if path is not None and _plan_cost(task, path) < best_cost:
@@ -172,14 +173,13 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
 
 def _eliminate(task: GroundTask, ops: list[int]) -> list[int]:
     """Greedy action elimination until no single removal helps."""
-    cost = task.cost
     improved = True
     while improved:
         improved = False
         i = 0
         while i < len(ops):
             shorter = _try_without(task, ops, i)
-            if shorter is not None and sum(cost[o] for o in shorter) <= sum(cost[o] for o in ops):
+            if shorter is not None and _plan_cost(task, shorter) <= _plan_cost(task, ops):
                 ops = shorter
                 improved = True
             else:
