@@ -39,7 +39,7 @@ from ocplan.search.heuristics.relaxed_task import RelaxedTask, extract_plan
 # (larger ones leave most buckets empty); buckets cover costs below
 # BUCKET_LIMIT, a heap the rest (hadd can grow exponentially).
 BUCKET_MAX_COST = 100
-BUCKET_LIMIT = 1024
+BUCKET_LIMIT = 1024  # > BUCKET_MAX_COST
 
 
 def _answers(empty, unreachable):
@@ -74,6 +74,11 @@ def hadd_and_plan(goals, sup, pre, costs, dist):
     return sum([dist[g] for g in goals]), extract_plan(goals, sup, pre, costs)[1]
 
 
+def _constant(value):
+    """The exploration of a task without goals."""
+    return lambda state: value
+
+
 def small_costs(rt: RelaxedTask) -> bool:
     """Whether the bucket queue handles the task's costs."""
     return (max(rt.costs, default=0) <= BUCKET_MAX_COST
@@ -95,15 +100,15 @@ def heap_exploration(rt: RelaxedTask, finish, combine: str = "sum", supporters: 
     if combine not in ("sum", "max"):
         raise ValueError(f"combine must be 'sum' or 'max', not {combine!r}")
     goals, n_goals = rt.goals, len(rt.goals)
+    if not n_goals:
+        return _constant(finish.empty)
 
     def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
                 packed0=list(rt.pre_count), summing=combine == "sum", record=supporters,
                 pre=rt.pre, adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre, goals=goals,
                 n_goals=n_goals, sup=[-1] * rt.n_facts, shift=rt.shift, rt=rt,
                 heap_phase=heap_phase, heappush=heappush, finish=finish,
-                unreachable=finish.unreachable, empty=finish.empty):
-        if not n_goals:
-            return empty
+                unreachable=finish.unreachable):
         facts = decode(state)
         dist = inf_dist[:]
         packed = packed0[:]
@@ -171,6 +176,8 @@ def bucket_exploration(rt: RelaxedTask, finish):
     supporters recorded.  Costs from ``BUCKET_LIMIT`` on go to a heap of
     ``cost << shift | fact`` ints, processed after the buckets."""
     goals, n_goals = rt.goals, len(rt.goals)
+    if not n_goals:
+        return _constant(finish.empty)
     cbits = rt.count_bits
 
     def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
@@ -180,9 +187,7 @@ def bucket_exploration(rt: RelaxedTask, finish):
                 n_goals=n_goals, sup=[-1] * rt.n_facts,
                 bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
                 shift=rt.shift, rt=rt, heap_phase=heap_phase, heappush=heappush,
-                finish=finish, unreachable=finish.unreachable, empty=finish.empty):
-        if not n_goals:
-            return empty
+                finish=finish, unreachable=finish.unreachable):
         facts = decode(state)
         dist = inf_dist[:]
         packed = packed0[:]
@@ -193,17 +198,14 @@ def bucket_exploration(rt: RelaxedTask, finish):
         top = 0
         overflow: list[int] = []
         for o in no_pre:
-            c = costs[o]
+            c = costs[o]  # at most BUCKET_MAX_COST, below limit: to a bucket
             for a in adds[o]:
                 if c < dist[a]:
                     dist[a] = c
                     sup[a] = o
-                    if c < limit:
-                        bk[c].append(a)
-                        if c > top:
-                            top = c
-                    else:
-                        heappush(overflow, (c << shift) | a)
+                    bk[c].append(a)
+            if c > top:
+                top = c
         todo = n_goals
         c = 0
         while c <= top and todo:
