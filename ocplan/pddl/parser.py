@@ -13,7 +13,6 @@ message starts with ``FILE:LINE:COL`` and says which section it was found in.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
 from collections.abc import Callable, Iterable
 
 from ocplan.errors import (
@@ -344,18 +343,20 @@ def parse_domain(text: str, source: str = "<string>") -> ast.Domain:
                       tuple(d.functions.values()), tuple(axioms), span, tuple(d.warnings))
 
 
-@dataclass
 class _DomainSections:
-    """What the sections of a domain declare; actions and rules still unread."""
-    requirements: tuple[str, ...] = ()
-    warnings: list[str] = field(default_factory=list)
-    types: list[ast.TypeDef] = field(default_factory=list)
-    constants: list[ast.Parameter] = field(default_factory=list)
-    predicates: dict[str, ast.PredicateDef] = field(default_factory=dict)
-    uses_costs: bool = False
-    functions: dict[str, ast.PredicateDef] = field(default_factory=dict)
-    action_nodes: list[SList] = field(default_factory=list)
-    derived_nodes: list[SList] = field(default_factory=list)
+    """What the sections of a domain declare; actions and rules still unread.
+    (A plain class: a dataclass costs start-up time on every solve.)"""
+
+    def __init__(self) -> None:
+        self.requirements: tuple[str, ...] = ()
+        self.warnings: list[str] = []
+        self.types: list[ast.TypeDef] = []
+        self.constants: list[ast.Parameter] = []
+        self.predicates: dict[str, ast.PredicateDef] = {}
+        self.uses_costs = False
+        self.functions: dict[str, ast.PredicateDef] = {}
+        self.action_nodes: list[SList] = []
+        self.derived_nodes: list[SList] = []
 
 
 def _read_domain_sections(sections: list[SList], ctx: str) -> _DomainSections:
