@@ -45,7 +45,7 @@ def worker(problem: str, config: str, limit: float) -> None:
     t0 = time.perf_counter()
     from ocplan import api
     from ocplan.search import solve_task
-    from ocplan.search.orbit import solve_optimal
+    from ocplan.search.policy import solve_optimal
     from ocplan.search.symmetry import symmetric_instantiate
     from ocplan.task.instantiate import instantiate
 

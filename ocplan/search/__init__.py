@@ -7,13 +7,8 @@
 
 Searches: lazy_gbfs (default), gbfs, astar, wastar, bfs, ucs.
 Heuristics: blind, goalcount, hmax, hadd, hff, lmcut.
-Layout: successors.py (compiled decision tree), rent.py (when to compile a tree),
-space.py (state registry, plans),
-astar.py, gbfs.py, lazy.py, bfs.py (searches), budget.py (limits, progress),
-heuristics/ (one module per family), registry.py (names, properties, solve_task),
-portfolio.py (the default configuration: lazy GBFS + hFF in two phases),
-postprocess.py (satisficing plans shortened: action elimination, then plan
-neighbourhood graph search; the api calls ``eliminate_actions``).
+The package's modules, one line each: README.md in this folder; policy.py
+decides what ``ocplan solve`` runs (the default and the --optimal policy).
 """
 from ocplan.search.registry import HEURISTICS, SEARCHES, make_heuristic, solve_task
 from ocplan.search.result import Plan, PlanStep, SearchResult, SearchStats, Status
