@@ -276,7 +276,8 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> tuple[str
         head.append(f"**{len(wrong)} 'unsolvable' verdicts contradicted by a valid plan**: "
                     + ", ".join(f"{c} {d}/{p}" for c, d, p in wrong))
 
-    md[len(header):len(header)] = ["", "## Headline figures", ""] + [f"- {h.strip()}" for h in head]
+    md[len(header):len(header)] = ["", "## Headline figures", ""] + \
+        [f"- {h.strip()}" for h in head]
 
     # optimal costs side by side
     if opt:
