@@ -1,6 +1,6 @@
 """Shared pieces of the grounding estimators: errors, input checks, parameters.
 
-The estimators follow scikit-learn's conventions (architecture.md section 10):
+The estimators follow scikit-learn's conventions (docs/grounding.md section 5):
 hyper-parameters are stored by ``__init__`` under their own names, fitted state
 lives in attributes ending in ``_``, and ``fit``/``partial_fit`` return ``self``.
 """

@@ -5,7 +5,7 @@ position, orientation (PyBullet's Euler angles, R = Rz(yaw) Ry(pitch) Rx(roll))
 and bounding-box size.  A predicate's input for the ordered pair (o1, o2) is
 z1 - z2 with the angle differences wrapped to (-pi, pi], divided per dimension
 by a range r_k so that the whole physical space has volume V_T = 1 and V_z,
-thr_dens and the covariances are in range units (design note §1).
+thr_dens and the covariances are in range units (docs/grounding.md section 1).
 
 ``frame="world"`` is the paper's difference.  ``frame="object"`` takes the same
 difference in o1's own frame: position R1^T (p1 - p2), orientation the Euler

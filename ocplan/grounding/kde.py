@@ -2,7 +2,7 @@
 
 Every sample is stored; the density is the mean of one Gaussian kernel per
 stored sample with a diagonal bandwidth h_k = max(std_k, sigma_min) * N**(-1/(d+4))
-(Scott's factor per dimension, design note §5).  scipy's ``gaussian_kde`` is not
+(Scott's factor per dimension, docs/grounding.md section 4).  scipy's ``gaussian_kde`` is not
 used because it fails while there are fewer samples than dimensions or a
 dimension is constant, which is the normal case early in online learning.
 A query costs O(number of stored samples): the time grows as the model learns.

@@ -1,4 +1,4 @@
-"""OnlineGMM: a Gaussian mixture learned one sample at a time (design note grounding.md §3).
+"""OnlineGMM: a Gaussian mixture learned one sample at a time (docs/grounding.md section 3).
 
 Each sample is either absorbed by the existing Gaussians with one incremental EM
 step (responsibilities, then the exact weighted mean/covariance recursion), or,

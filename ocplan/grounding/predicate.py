@@ -32,7 +32,7 @@ class PredicateModel(ParamsMixin):
     def __init__(
         self,
         model_factory: Callable[[], Any] = OnlineGMM,
-        n_c: float = 0.005,  # calibrated with V_z = 1e-9 in range units (design note §9)
+        n_c: float = 0.005,  # calibrated with V_z = 1e-9 in range units (docs/grounding.md section 2)
         v_z: float = 1e-9,
         thr_confidence: float = 0.7,
         thr_prob: float = 0.8,

@@ -1,6 +1,6 @@
 """Reading and writing IPC plan files.
 
-Accepted syntax (what VAL accepts, validation.md §2.1)::
+Accepted syntax (what VAL accepts, docs/validation.md section 1)::
 
     ; domain: ../domains/oc/domain.pddl     <- optional header written by ocplan
     ; problem: paper-16.pddl

@@ -1,4 +1,4 @@
-"""Poses of boxes and cylinders from face-to-face contacts (validation.md §4).
+"""Poses of boxes and cylinders from face-to-face contacts (docs/validation.md section 4).
 
 Rotations are 3x3 numpy arrays (world-from-object).  Every rotation built here
 from face names is one of the 24 axis-aligned rotations of a box, with entries

@@ -1,4 +1,4 @@
-"""Contract tests of the density estimators and the predicate model (architecture.md §10)."""
+"""Contract tests of the density estimators and the predicate model (docs/grounding.md section 5)."""
 import math
 
 import numpy as np
