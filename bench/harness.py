@@ -408,7 +408,7 @@ def validate_with_plancheck(plan: Path, domain: Path, problem: Path) -> tuple[bo
     return v.valid, v.reason
 
 
-# --------------------------------------------------------------------------- benchmark runs and result rows
+# --------------------------------------------------------------------------- benchmark runs, rows
 # (shared by run_ipc.py and run_adl.py; each adds its own validator columns)
 
 BASE_FIELDS = ["planner", "config", "domain", "problem", "status", "wall_s", "plan_length",
