@@ -453,8 +453,49 @@ def _ground_operators(action: LiftedAction, found: set, static_preds: frozenset,
     other atom is dropped (it cannot change or falsify a state).  Without
     ``simplify``, adds of preconditions stay (a conditional effect of the
     same step might delete them: the add must win)."""
-    build = _operator_builder(action, static_preds, simplify)
+    if len(found) < COMPILE_BUILDER_AT:
+        build = _interpreted_builder(action, static_preds, simplify)
+    else:
+        build = _operator_builder(action, static_preds, simplify)
     return build(sorted(found), fact_id, fact_id.get, Operator, cost)
+
+
+# Generating and compiling a builder costs about half a millisecond, as much as
+# building some tens of operators in the interpreted loop: below this many
+# operators the loop is cheaper (ADL tasks have many small pieces).
+COMPILE_BUILDER_AT = 64
+
+
+def _interpreted_builder(action: LiftedAction, static_preds: frozenset, simplify: bool = True):
+    """The same function as ``_operator_builder`` makes, as a plain loop over
+    the atom templates (for few operators; tests check that both agree)."""
+    n = action.n_params
+    presets = list(action.slot_values[n:])
+    pos = [(p, s) for p, s in action.pos if p not in static_preds]
+
+    def build(arg_tuples, fid, get, Operator, cost):
+        out = []
+        for args in arg_tuples:
+            b = [*args, *presets]
+
+            def ids(templates, lookup):
+                return {lookup((pred, *[b[i] for i in slots])) for pred, slots in templates}
+
+            pre = ids(pos, fid.__getitem__)
+            add = ids(action.add, fid.__getitem__)
+            delete = ids(action.delete, get)
+            delete.discard(None)  # atoms that never become true
+            delete -= add  # deletes first, then adds: a fact in both stays true
+            if simplify:
+                add -= pre  # already true
+            pre_neg = ids(action.neg_fluent, get)
+            pre_neg.discard(None)
+            delete -= pre_neg  # already false
+            out.append(Operator(action.name, args, tuple(sorted(pre)), tuple(sorted(pre_neg)),
+                                tuple(sorted(add)), tuple(sorted(delete)), cost))
+        return out
+
+    return build
 
 
 def _operator_builder(action: LiftedAction, static_preds: frozenset, simplify: bool = True):

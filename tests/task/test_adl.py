@@ -371,3 +371,22 @@ def test_benchmark_plans_pass_the_validator(adl_dir, name):
     check = validate_symbolic(domain, problem, _steps(result))
     assert check.valid, check.message
     assert check.cost == result.cost
+
+
+@pytest.mark.parametrize("folder", ["airport-adl", "schedule", "psr-middle", "citycar-sat14-adl",
+                                    "trucks"])
+def test_interpreted_and_compiled_operator_builders_agree(adl_dir, ipc_dir, folder, monkeypatch):
+    from ocplan.pddl.parser import parse_domain_file, parse_problem_file
+    from ocplan.task import instantiate as module
+
+    pairs = [(adl_dir / folder / "domain.pddl", adl_dir / folder / "p01.pddl"),
+             (ipc_dir / "blocks" / "domain.pddl", ipc_dir / "blocks" / "p03.pddl")]
+    for dfile, pfile in pairs:
+        domain = parse_domain_file(dfile)
+        problem = parse_problem_file(pfile, domain)
+        monkeypatch.setattr(module, "COMPILE_BUILDER_AT", 0)
+        compiled = module.instantiate(domain, problem)
+        monkeypatch.setattr(module, "COMPILE_BUILDER_AT", 10 ** 9)
+        interpreted = module.instantiate(domain, problem)
+        assert compiled == interpreted
+        assert compiled.operators == interpreted.operators
