@@ -25,10 +25,6 @@ _LAZY_COMMANDS = {
     "train-grounding": ("ocplan.grounding.commands:train_grounding",
                         "Train the GMM predicate models on simulated scenes."),
 }
-_LAZY_GENERATE = {
-    "stacking": ("ocplan.generate:stacking_command",
-                 "Random stacking problems (the paper's benchmark) with their scenes."),
-}
 _LAZY_EXPERIMENT = {
     "scalability": ("ocplan.experiments.scalability:scalability_command",
                     "The stacking scalability experiment: oc against hybrid."),
@@ -77,7 +73,7 @@ def cli() -> None:
     """
 
 
-@cli.group(cls=_LazyGroup, lazy=_LAZY_GENERATE)
+@cli.group()
 def generate() -> None:
     """Generate planning problems (the paper's stacking benchmark)."""
 
@@ -85,6 +81,36 @@ def generate() -> None:
 @cli.group(cls=_LazyGroup, lazy=_LAZY_EXPERIMENT)
 def experiment() -> None:
     """Run the paper's experiments."""
+
+
+@generate.command("stacking")
+@click.option("--blocks", "-n", type=int, default=4, show_default=True,
+              help="Number of blocks (1-26), named a, b, c, ...")
+@click.option("--seed", "-s", type=int, default=0, show_default=True,
+              help="Random seed: the same seed gives the same scene.")
+@click.option("--encoding", "-e", default="both", show_default=True, help="oc, hybrid or both.")
+@click.option("--orientations", default=None,
+              help="'all' (the 24 rotations; default for --encoding oc) or 'observer' (the four "
+                   "observer orientations; default, and the only choice, for hybrid and both).")
+@click.option("--out", "-o", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="Output directory.")
+@click.option("--force", is_flag=True, help="Replace existing files with other content.")
+def generate_stacking(blocks: int, seed: int, encoding: str, orientations: str | None,
+                      out_dir: str, force: bool) -> None:
+    """Write a random stacking problem (the paper's benchmark) and its scene.
+
+    Blocks stand in random stacks on tablel, tablem and tabler, in random
+    orientations; the goal is the tower a-b-...-tabler, aligned.  Writes
+    OUT/<enc>/domain.pddl, OUT/<enc>/stacking-b<N>-s<S>.pddl and
+    OUT/<enc>/stacking-b<N>-s<S>.scene.json for each encoding.  The scene
+    depends only on --blocks, --seed and the orientation set, so oc and hybrid
+    files of the same seed describe the same physical scene.
+    """
+    from ocplan import generate as gen
+
+    for line in gen.stacking_report(gen.generate_stacking(blocks, seed, encoding, out_dir,
+                                                          orientations, force)):
+        click.echo(line)
 
 
 # --------------------------------------------------------------------------- solve

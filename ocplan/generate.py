@@ -408,51 +408,7 @@ def write_instance(scene: StackingScene, name: str, encodings: Iterable[str], ou
     return GeneratedInstance(name, tuple(scenes), problems, domains)
 
 
-def _stacking_command():
-    """The ``ocplan generate stacking`` click command, built on first use so
-    that the Python API does not import click (see ``__getattr__``)."""
-    import click
-
-    @click.command("stacking")
-    @click.option("--blocks", "-n", type=int, default=4, show_default=True,
-                  help="Number of blocks (1-26), named a, b, c, ...")
-    @click.option("--seed", "-s", type=int, default=0, show_default=True,
-                  help="Random seed: the same seed gives the same scene.")
-    @click.option("--encoding", "-e", default="both", show_default=True, help="oc, hybrid or both.")
-    @click.option("--orientations", default=None,
-                  help="'all' (the 24 rotations; default for --encoding oc) or 'observer' (the four "
-                       "observer orientations; default, and the only choice, for hybrid and both).")
-    @click.option("--out", "-o", "out_dir", required=True, type=click.Path(file_okay=False),
-                  help="Output directory.")
-    @click.option("--force", is_flag=True, help="Replace existing files with other content.")
-    def stacking_command(blocks: int, seed: int, encoding: str, orientations: str | None,
-                         out_dir: str, force: bool) -> None:
-        """Write a random stacking problem (the paper's benchmark) and its scene.
-
-        Blocks stand in random stacks on tablel, tablem and tabler, in random
-        orientations; the goal is the tower a-b-...-tabler, aligned.  Writes
-        OUT/<enc>/domain.pddl, OUT/<enc>/stacking-b<N>-s<S>.pddl and
-        OUT/<enc>/stacking-b<N>-s<S>.scene.json for each encoding.  The scene
-        depends only on --blocks, --seed and the orientation set, so oc and hybrid
-        files of the same seed describe the same physical scene.
-        """
-        for line in stacking_report(generate_stacking(blocks, seed, encoding, out_dir,
-                                                      orientations, force)):
-            click.echo(line)
-
-    return stacking_command
-
-
 def stacking_report(result: GeneratedInstance) -> list[str]:
     """The lines ``ocplan generate stacking`` prints: each problem file, then the scene."""
     return [f"{enc}: {path}" for enc, path in result.problem_files.items()] + \
         [f"scene: {result.scene_files[0]}"]
-
-
-def __getattr__(name: str):
-    # ``ocplan.cli`` loads the command as ``ocplan.generate:stacking_command``;
-    # building it here on first access keeps click out of ``import ocplan.generate``.
-    if name == "stacking_command":
-        command = globals()["stacking_command"] = _stacking_command()
-        return command
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
