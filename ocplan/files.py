@@ -38,16 +38,23 @@ def check_input_file(path: str | os.PathLike, kind: str) -> os.stat_result:
     p = os.fspath(path)
     try:
         st = os.stat(p)
-    except FileNotFoundError:
-        raise InputError(f"{kind} file not found", source=p) from None
-    except NotADirectoryError:
-        raise InputError(f"{kind} file not found (a parent is not a directory)", source=p) from None
-    except OSError as e:
-        raise InputError(f"cannot read {kind} file: {e.strerror}", source=p) from None
-    except ValueError:  # an embedded NUL character
-        raise InputError(f"not a valid file name for a {kind} file", source=repr(p)) from None
+    except (OSError, ValueError) as e:
+        raise _open_error(e, p, kind) from None
     _check_mode(st, p, kind)
     return st
+
+
+def _open_error(e: Exception, p: str, kind: str) -> InputError:
+    """The one-line error for an exception of ``os.stat`` or ``os.open``."""
+    if isinstance(e, FileNotFoundError):
+        return InputError(f"{kind} file not found", source=p)
+    if isinstance(e, NotADirectoryError):
+        return InputError(f"{kind} file not found (a parent is not a directory)", source=p)
+    if isinstance(e, IsADirectoryError):
+        return InputError(f"is a directory, not a {kind} file", source=p)
+    if isinstance(e, ValueError):  # an embedded NUL character
+        return InputError(f"not a valid file name for a {kind} file", source=repr(p))
+    return InputError(f"cannot read {kind} file: {e.strerror}", source=p)
 
 
 def _check_mode(st: os.stat_result, p: str, kind: str) -> None:
@@ -67,12 +74,8 @@ def read_text(path: str | os.PathLike, kind: str) -> str:
     check_input_file(p, kind)
     try:
         fd = os.open(p, _OPEN_FLAGS)
-    except FileNotFoundError:
-        raise InputError(f"{kind} file not found", source=p) from None
-    except IsADirectoryError:
-        raise InputError(f"is a directory, not a {kind} file", source=p) from None
     except OSError as e:
-        raise InputError(f"cannot read {kind} file: {e.strerror}", source=p) from None
+        raise _open_error(e, p, kind) from None
     try:
         with open(fd, "rb") as f:
             _check_mode(os.fstat(f.fileno()), p, kind)  # the file opened is the one checked
