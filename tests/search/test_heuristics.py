@@ -224,6 +224,42 @@ def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
             assert not preferred
 
 
+@pytest.mark.parametrize("seed", range(30))
+@pytest.mark.parametrize("scale", ["times300", "random"])
+def test_specialised_heap_loops_equal_the_shared_one(seed, scale):
+    """Costs above BUCKET_MAX_COST (the heap path): the sum and max loops give
+    the shared exploration's values and best-supporter relaxed plans."""
+    import random
+
+    from ocplan.search.heuristics import dijkstra as dj
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
+
+    task = random_task(seed, n_facts=9, n_ops=22, costs=True, zero_costs=True)
+    rng = random.Random(seed)
+    big = (0, 101, 150, 300, 2000)
+    task = task.replace(operators=tuple(
+        o.replace(cost=o.cost * 300 if scale == "times300" else rng.choice(big))
+        for o in task.operators))
+    rt = RelaxedTask(task)
+    assert max(rt.costs) > dj.BUCKET_MAX_COST and not dj.small_costs(rt)
+    pairs = [(dj.heap_max_exploration(rt, dj.hmax_value),
+              dj.heap_exploration(rt, dj.hmax_value, "max", supporters=False))]
+    for finish in (dj.hadd_value, dj.relaxed_plan, dj.hadd_and_plan):
+        for supporters in (False, True) if finish is dj.hadd_value else (True,):
+            pairs.append((dj.sum_exploration(rt, finish, supporters),
+                          dj.heap_exploration(rt, finish, "sum", supporters)))
+
+    def norm(r):
+        return (r[0], sorted(r[1])) if isinstance(r, tuple) else r
+
+    for s in reachable_states(task):
+        for fast, shared in pairs:
+            assert norm(fast(s)) == norm(shared(s)), s
+    assert HAddHeuristic(task)(task.init) == norm(pairs[1][1](task.init))
+    assert norm(HFFHeuristic(task).plan_function(task.init)) == norm(pairs[3][1](task.init))
+    assert HMaxHeuristic(task)(task.init) == pairs[0][1](task.init)
+
+
 @pytest.mark.parametrize("seed", range(20))
 def test_pending_list_layers_equal_the_compiled_steps(seed):
     from ocplan.search.heuristics.layers import layer_builder, relaxed_layers_function

@@ -3,22 +3,27 @@ Dijkstra): the cost of every fact until the goals are reached, an operator's
 cost being the sum (hadd) or the maximum (hmax) of its preconditions' costs
 plus its own.
 
-Per call: one copy of the distance list and of the operators' packed
-counters, then facts leave the queue in cost order; the exploration stops as
-soon as every goal is reached.  Two queues:
+Per call: one copy of the distance list and of the operators' counters,
+then facts leave the queue in cost order; the exploration stops as soon as
+every goal is reached.  Two queues:
 
 - ``heap_exploration``: a heap of ``cost << shift | fact`` ints, any
-  non-negative integer costs; sum or max, best supporters recorded or not;
+  non-negative integer costs; sum or max, best supporters recorded or not.
+  The heuristics call its specialised copies, ``heap_sum_exploration`` and
+  ``heap_max_exploration`` (same values and supporters, tested so); its loop,
+  ``heap_phase``, also takes the bucket queue's overflow;
 - ``bucket_exploration``: sums of small integer costs (``small_costs``), one
   list per cost (appends instead of heap operations); facts of equal cost
   leave in the order they were reached (FIFO), as in pyperplan and Fast
   Downward, so its best supporters are theirs.
 
-One int per operator packs two counters: the sum of its reached
-preconditions' costs above ``count_bits``, the number of preconditions still
-unreached below; one list update per (fact, operator) instead of two.  For
-max the costs part stays 0: facts leave in cost order, so the precondition
-reached last has the largest cost.
+In ``heap_exploration`` and the bucket queue one int per operator packs two
+counters: the sum of its reached preconditions' costs above ``count_bits``,
+the number of preconditions still unreached below; one list update per
+(fact, operator) instead of two.  ``heap_sum_exploration`` keeps the two in
+separate lists (large costs would make the packed ints multi-digit).  For max
+the costs part stays 0: facts leave in cost order, so the precondition reached
+last has the largest cost.
 
 A ``finish(goals, sup, pre, costs, dist)`` function makes the result once the
 goals are reached (``hadd_value``, ``hmax_value``, ``relaxed_plan``,
@@ -87,10 +92,128 @@ def small_costs(rt: RelaxedTask) -> bool:
 
 def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
     """The exploration for sums (hadd, hFF's best supporters): the bucket queue
-    where ``small_costs``, else the heap."""
+    where ``small_costs``, else the heap (``heap_sum_exploration``)."""
     if small_costs(rt):
         return bucket_exploration(rt, finish)
-    return heap_exploration(rt, finish, "sum", supporters)
+    return heap_sum_exploration(rt, finish, supporters)
+
+
+def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
+    """``heap_exploration(rt, finish, "sum", supporters)`` with the same values
+    and supporters, on its own loop."""
+    # Own loop, measured to pay: with large costs the packed counters become
+    # multi-digit ints; separate sum and count lists keep every int small.
+    goals, n_goals = rt.goals, len(rt.goals)
+    if not n_goals:
+        return _constant(finish.empty)
+
+    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                zero_ops=[0] * len(rt.costs), pre_count=rt.pre_count,
+                pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds, costs=rt.costs,
+                no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals, n_goals=n_goals,
+                sup=[-1] * rt.n_facts, record=supporters, shift=rt.shift,
+                fmask=rt.fact_mask, heappush=heappush, heappop=heappop,
+                finish=finish, unreachable=finish.unreachable):
+        facts = decode(state)
+        dist = inf_dist[:]
+        left = pre_count[:]
+        acc = zero_ops[:]
+        for f in facts:
+            dist[f] = 0
+        if record:
+            for f in facts:
+                sup[f] = -1
+        heap = facts  # ascending fact ids with cost 0: already a heap
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    if record:
+                        sup[a] = o
+                    heappush(heap, (c << shift) | a)
+        todo = n_goals
+        while heap:
+            key = heappop(heap)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue  # stale entry
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            for o in pre_of[f]:
+                acc[o] += c
+                n = left[o] - 1
+                left[o] = n
+                if not n:
+                    oc = acc[o] + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            if record:
+                                sup[a] = o
+                            heappush(heap, (oc << shift) | a)
+        if todo:
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
+
+    return explore
+
+
+def heap_max_exploration(rt: RelaxedTask, finish):
+    """``heap_exploration(rt, finish, "max", supporters=False)`` with the same
+    values, on its own loop."""
+    # Own loop, measured to pay: a plain count per operator (the precondition
+    # popped last has the largest cost) skips the shared loop's mask and branches.
+    goals, n_goals = rt.goals, len(rt.goals)
+    if not n_goals:
+        return _constant(finish.empty)
+
+    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                pre_count=rt.pre_count, pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds,
+                costs=rt.costs, no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
+                n_goals=n_goals, sup=[-1] * rt.n_facts, shift=rt.shift,
+                fmask=rt.fact_mask, heappush=heappush, heappop=heappop,
+                finish=finish, unreachable=finish.unreachable):
+        facts = decode(state)
+        dist = inf_dist[:]
+        left = pre_count[:]
+        for f in facts:
+            dist[f] = 0
+        heap = facts  # ascending fact ids with cost 0: already a heap
+        for o in no_pre:
+            c = costs[o]
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    heappush(heap, (c << shift) | a)
+        todo = n_goals
+        while heap:
+            key = heappop(heap)
+            f = key & fmask
+            c = key >> shift
+            if c > dist[f]:
+                continue  # stale entry
+            if is_goal[f]:
+                todo -= 1
+                if not todo:
+                    break
+            for o in pre_of[f]:
+                n = left[o] - 1
+                left[o] = n
+                if not n:
+                    oc = c + costs[o]
+                    for a in adds[o]:
+                        if oc < dist[a]:
+                            dist[a] = oc
+                            heappush(heap, (oc << shift) | a)
+        if todo:
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
+
+    return explore
 
 
 def heap_exploration(rt: RelaxedTask, finish, combine: str = "sum", supporters: bool = True):

@@ -9,7 +9,7 @@ effects, axioms) are relaxed through their STRIPS view (``base.relaxed_view``).
 from __future__ import annotations
 
 from ocplan.search.heuristics.base import Heuristic, preferred_in_task, relaxed_view
-from ocplan.search.heuristics.dijkstra import (hadd_and_plan, hadd_value, heap_exploration,
+from ocplan.search.heuristics.dijkstra import (hadd_and_plan, hadd_value, heap_max_exploration,
                                                hmax_value, sum_exploration)
 from ocplan.search.heuristics.hff import HFFHeuristic
 from ocplan.search.heuristics.layers import hmax_layers_function
@@ -33,7 +33,7 @@ class HMaxHeuristic(Heuristic):
         if rt.unit_cost:
             self.function = hmax_layers_function(task, rt)
         else:
-            self.function = heap_exploration(rt, hmax_value, "max", supporters=False)
+            self.function = heap_max_exploration(rt, hmax_value)
 
 
 class HAddHeuristic(Heuristic):
