@@ -101,3 +101,16 @@ def _position(data: bytes, offset: int, source: str) -> Span:
     line = data.count(b"\n", 0, line_start) + 1
     col = len(data[line_start:offset].decode("utf-8", errors="replace")) + 1
     return Span(source, line, col)
+
+
+def read_json(path: str | os.PathLike, kind: str):
+    """The JSON value in ``path`` (read as ``read_text`` does); a syntax error
+    is an InputError at its line and column."""
+    import json
+
+    text = read_text(path, kind)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{e.lineno}:{e.colno}: not a {kind} file: not valid JSON: {e.msg}",
+                         source=os.fspath(path)) from None

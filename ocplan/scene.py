@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ocplan.errors import InputError
-from ocplan.files import read_text
+from ocplan.files import read_json
 
 FORMAT = "ocplan-scene"
 SHAPES = ("box", "cylinder")
@@ -135,10 +135,4 @@ def scene_from_json(data: Any, source: str = "<scene>") -> Scene:
 
 
 def load_scene(path: str | Path) -> Scene:
-    p = Path(path)
-    text = read_text(p, "scene")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(f"{e.lineno}:{e.colno}: not valid JSON: {e.msg}", source=str(p)) from None
-    return scene_from_json(data, str(p))
+    return scene_from_json(read_json(path, "scene"), str(path))

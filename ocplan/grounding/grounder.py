@@ -308,16 +308,9 @@ def grounder_from_dict(data: Any, source: str = "<models>") -> SymbolGrounder:
 
 def load_models(path: str | Path) -> SymbolGrounder:
     """Read a models file written by ``save_models``; any other file is an InputError."""
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot read models file: {getattr(e, 'strerror', None) or e}", source=str(p)) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(f"{e.lineno}:{e.colno}: not a models file: not valid JSON: {e.msg}", source=str(p)) from None
-    return grounder_from_dict(data, str(p))
+    from ocplan.files import read_json
+
+    return grounder_from_dict(read_json(path, "models"), str(path))
 
 
 __all__ = [

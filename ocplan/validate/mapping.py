@@ -47,13 +47,12 @@ that orientation puts down), and ``location_face`` may be ``"up"`` or left out
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 from ocplan.errors import InputError
-from ocplan.files import read_text
+from ocplan.files import read_json
 from ocplan.pddl.ast import Domain
 
 FORMAT = "ocplan-physics"
@@ -282,13 +281,7 @@ def mapping_from_json(data: Any, source: str = "<physics>", domain: Domain | Non
 
 
 def load_mapping(path: str | Path, domain: Domain | None = None) -> PhysicsMapping:
-    p = Path(path)
-    text = read_text(p, "physics mapping")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(f"{e.lineno}:{e.colno}: not valid JSON: {e.msg}", source=str(p)) from None
-    return mapping_from_json(data, str(p), domain)
+    return mapping_from_json(read_json(path, "physics mapping"), str(path), domain)
 
 
 def find_mapping(domain_file: str | Path | None) -> Path | None:

@@ -75,7 +75,7 @@ def test_wrong_models_files_are_clear_input_errors(scenes, tmp_path):
     binary.write_bytes(b"\x89PNG\x00\xff\xfe")
     with pytest.raises(InputError):
         load_models(binary)
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="models file not found"):
         load_models(tmp_path / "missing.json")
     g = make_grounder(PAPER_PREDICATES, "gmm")
     data = g.to_dict()
