@@ -48,8 +48,7 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
     optimal = (Status.SOLVED_OPTIMALLY if num == den and heuristic.admissible
                else Status.SOLVED)
     reg = StateRegistry(task.init)
-    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
-    index_get = index.get
+    index, states, g, parent, via, index_get = reg.tables()
     h0 = h(task.init)
     hv = [h0]
     closed = bytearray(1)

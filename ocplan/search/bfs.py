@@ -70,8 +70,7 @@ def uniform_cost_search(task: GroundTask, budget: Budget,
     succ = (successors or SuccessorGenerator(task)).function
     keep, step, adds, cost, gm, gn = loop_tables(task)
     reg = StateRegistry(task.init)
-    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
-    index_get = index.get
+    index, states, g, parent, via, index_get = reg.tables()
     open_list = [0]  # key of the root: g = 0, id = 0
     expanded = generated = 0
     check = budget.check

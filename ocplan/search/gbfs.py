@@ -37,8 +37,7 @@ def greedy_best_first_search(task: GroundTask, heuristic: Heuristic, budget: Bud
     safe = heuristic.safe_dead_ends
     keep, step, adds, cost, gm, gn = loop_tables(task)
     reg = StateRegistry(task.init)
-    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
-    index_get = index.get
+    index, states, g, parent, via, index_get = reg.tables()
     init = task.init
     if (init & gm) == gm and not (init & gn):
         return finish(task, budget, Status.SOLVED, [], 0, 0, 0, 1)

@@ -44,8 +44,7 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     keep, step, adds, cost, gm, gn = loop_tables(task)
     neg = task.neg_mask
     reg = StateRegistry(task.init)
-    index, states, g, parent, via = reg.index, reg.states, reg.g, reg.parent, reg.via
-    index_get = index.get
+    index, states, g, parent, via, index_get = reg.tables()
     init = task.init
     if (init & gm) == gm and not (init & gn):
         return finish(task, budget, Status.SOLVED, [], 0, 0, 0, 1)

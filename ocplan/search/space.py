@@ -32,6 +32,11 @@ class StateRegistry:
     def __len__(self) -> int:
         return len(self.states)
 
+    def tables(self) -> tuple:
+        """(index, states, g, parent, via, index.get): what a search loop binds
+        to local names."""
+        return self.index, self.states, self.g, self.parent, self.via, self.index.get
+
     def add(self, state: int, g: int, parent: int, via: int) -> int:
         """Register a new state; returns its id (the caller checks it is new)."""
         sid = len(self.states)

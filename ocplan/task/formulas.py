@@ -40,11 +40,8 @@ class FormulaGrounder:
 
     def __init__(self, fact_id: dict, static: set, statics: frozenset, objects_of,
                  stratum_of: dict, first_aux_id: int) -> None:
-        self.fact_id = fact_id
-        self.static = static
-        self.statics = statics
-        self.objects_of = objects_of
-        self.stratum_of = stratum_of
+        self.fact_id, self.static, self.statics = fact_id, static, statics
+        self.objects_of, self.stratum_of = objects_of, stratum_of
         self.next_id = first_aux_id
         self.aux_facts: list[tuple] = []     # GroundAtom of each auxiliary fact
         self.axioms: list[Axiom] = []
