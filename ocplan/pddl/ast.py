@@ -94,26 +94,28 @@ class Imply(Record):
         return f"(imply {self.antecedent} {self.consequent})"
 
 
+def _quantifier_text(word: str):
+    def text(self) -> str:
+        return f"({word} ({_typed_vars(self.params)}) {self.body})"
+    return text
+
+
 class Exists(Record):
     """``(exists (?x - t ...) BODY)``; ``params`` are the bound variables."""
 
     params: tuple["Parameter", ...]
     body: "Condition"
     span: Span | None = _SPAN
-
-    def __str__(self) -> str:
-        return f"(exists ({_typed_vars(self.params)}) {self.body})"
+    __str__ = _quantifier_text("exists")
 
 
 class ForAll(Record):
-    """``(forall (?x - t ...) BODY)``."""
+    """``(forall (?x - t ...) BODY)``; as ``Exists``."""
 
     params: tuple["Parameter", ...]
     body: "Condition"
     span: Span | None = _SPAN
-
-    def __str__(self) -> str:
-        return f"(forall ({_typed_vars(self.params)}) {self.body})"
+    __str__ = _quantifier_text("forall")
 
 
 Condition = Atom | Not | Negation | And | Or | Imply | Exists | ForAll
