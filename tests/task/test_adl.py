@@ -182,6 +182,10 @@ def test_every_plan_replays_in_the_reference(case, config):
     valid, cost = Reference(domain, problem).run(_steps(result))
     assert valid, _steps(result)
     assert cost == result.cost
+    from ocplan.validate.symbolic import validate_symbolic
+
+    check = validate_symbolic(domain, problem, _steps(result))
+    assert check.valid and check.cost == result.cost, check.message
 
 
 def test_lmcut_on_an_adl_task_is_a_clear_error():
