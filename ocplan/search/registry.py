@@ -12,6 +12,8 @@ TYPE_CHECKING = False
 if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
     from typing import Any, Callable
 
+    from ocplan.search.result import SearchResult
+
     SearchRunner = Callable[..., SearchResult]  # (task, h, budget, weight, preferred, successors)
 
 from ocplan.errors import InputError

@@ -126,7 +126,7 @@ def run_physics(checker: SymbolicValidator, steps: Sequence[Any], *, domain_file
     from ocplan.validate.mapping import PhysicsMapping, load_mapping
     from ocplan.validate.world import world_from_facts
 
-    dom, prob = checker.domain, checker.problem
+    dom = checker.domain
     if not isinstance(mapping, PhysicsMapping):
         path = mapping if mapping is not None else find_physics_mapping(dom, domain_file)
         if path is None:

@@ -17,7 +17,7 @@ from ocplan.errors import InputError
 from ocplan.scene import Scene
 from ocplan.validate.mapping import PhysicsMapping
 from ocplan.validate.poses import (
-    UP, Body, Pose, axis_vec, matrix_from_quaternion, nearest_axis, pose_against,
+    Body, Pose, axis_vec, matrix_from_quaternion, nearest_axis, pose_against,
     rotation_from_pairs, rotation_with_down,
 )
 
