@@ -22,6 +22,9 @@ from ocplan.pddl import ast, parse_domain_file, parse_problem_file, read_domain_
 from ocplan.search.result import Plan, SearchResult, SearchStats, Status
 
 PathLike = str | os.PathLike  # a str or a pathlib.Path
+# A search that has not stopped this long after its time limit (one heuristic
+# call can take seconds on a big task) is interrupted.
+SEARCH_GRACE_S = 0.25
 
 
 class SolveResult(MutableRecord):
@@ -166,14 +169,42 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     t1 = time.perf_counter()
     from ocplan.search.policy import run_configuration
 
-    # Structural symmetry (orbit search) pays off for optimal search only.
-    task = _ground(dom, prob, symmetric=optimal)
+    from ocplan.timelimit import OutOfTime, time_limit as limited
+
+    def remaining() -> float | None:
+        return None if time_limit is None else time_limit - (time.perf_counter() - t0)
+
+    try:
+        with limited(remaining()):
+            # Structural symmetry (orbit search) pays off for optimal search only.
+            task = _ground(dom, prob, symmetric=optimal)
+    except OutOfTime:
+        t2 = time.perf_counter()
+        statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
+                      "search_s": 0.0, "total_s": round(t2 - t0, 6),
+                      "stopped_in": "instantiation"}
+        return SolveResult(Status.TIMEOUT, None, domain_file, problem_file, {}, statistics,
+                           True, (*dom.warnings, *prob.warnings))
     t2 = time.perf_counter()
-    result = run_configuration(
-        task, search, heuristic, weight, optimal,
-        time_limit=None if time_limit is None else max(0.0, time_limit - (t2 - t0)),
-        memory_limit_mb=memory_limit_mb, progress=progress)
-    plan = _postprocess(task, result) if eliminate else result.plan
+    try:
+        # The searches stop themselves at their budget checks; the timer is the
+        # backstop when one heuristic call outlasts the time left.
+        with limited(None if time_limit is None else remaining() + SEARCH_GRACE_S):
+            result = run_configuration(
+                task, search, heuristic, weight, optimal,
+                time_limit=None if time_limit is None else max(0.0, remaining()),
+                memory_limit_mb=memory_limit_mb, progress=progress)
+    except OutOfTime:
+        result = SearchResult(Status.TIMEOUT, None,
+                              SearchStats(search_seconds=time.perf_counter() - t2,
+                                          extra={"stopped_in": "search"}))
+    plan = result.plan
+    if eliminate:
+        try:  # past the limit, the plan as found is the answer
+            with limited(remaining()):
+                plan = _postprocess(task, result)
+        except OutOfTime:
+            pass
     t3 = time.perf_counter()
     statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
                   "search_s": round(t3 - t2, 6), "total_s": round(t3 - t0, 6),

@@ -130,7 +130,10 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
 
         out.write(format_plan(result.plan.steps, result.cost, result.unit_cost))
         out.flush()
-    if not quiet:
+    if not quiet and stats.get("stopped_in") == "instantiation":
+        sys.stderr.write(f"; domain: {result.domain_file}\n; no plan: time limit reached during "
+                         f"instantiation, after {stats['total_s']:.3f} s\n")
+    elif not quiet:
         lines = [f"; domain: {result.domain_file}",
                  "; configuration: " + " + ".join(
                      str(v) if k in ("search", "heuristic") else f"{k}={v}"

@@ -1,0 +1,48 @@
+"""A wall-clock limit for work that has no budget checks of its own.
+
+The searches check their ``Budget`` as they go; instantiation and plan
+post-processing do not (a join or a neighbourhood graph can run for seconds
+between any two points where a check would fit).  ``time_limit(seconds)``
+bounds such a block with an interval timer: when it expires, ``OutOfTime`` is
+raised wherever the block is.  It needs SIGALRM and the main thread (where
+Python delivers signals); elsewhere (Windows, a worker thread) the block runs
+unbounded, as before.  The previous SIGALRM handler and timer are restored.
+"""
+from __future__ import annotations
+
+
+class OutOfTime(Exception):
+    """The time limit of a ``time_limit`` block expired inside it."""
+
+
+class time_limit:
+    def __init__(self, seconds: float | None) -> None:
+        self.seconds = seconds
+        self._old = None
+
+    def __enter__(self) -> "time_limit":
+        if self.seconds is None:
+            return self
+        import signal
+        import threading
+
+        if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+            return self
+        if self.seconds <= 0:
+            raise OutOfTime()
+
+        def expire(signum, frame):
+            raise OutOfTime()
+
+        self._old = signal.signal(signal.SIGALRM, expire)
+        signal.setitimer(signal.ITIMER_REAL, self.seconds)
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        if self._old is not None:
+            import signal
+
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, self._old)
+            self._old = None
+        return False

@@ -1,0 +1,53 @@
+"""--time-limit holds in instantiation, search and post-processing (ocplan.timelimit)."""
+import signal
+import time
+
+import pytest
+
+from ocplan.api import solve
+from ocplan.pddl.parser import parse_domain, parse_problem
+from ocplan.search.result import Status
+from ocplan.timelimit import OutOfTime, time_limit
+
+# Grounding this takes far longer than the limits below: 40 objects, a
+# five-parameter action that any combination satisfies.
+DOMAIN = """(define (domain big) (:predicates (o ?x) (done ?a ?b ?c ?d ?e))
+  (:action make :parameters (?a ?b ?c ?d ?e)
+    :precondition (and (o ?a) (o ?b) (o ?c) (o ?d) (o ?e)) :effect (done ?a ?b ?c ?d ?e)))"""
+
+
+def big_problem(n=40):
+    objects = " ".join(f"x{i}" for i in range(n))
+    init = " ".join(f"(o x{i})" for i in range(n))
+    return f"(define (problem big) (:domain big) (:objects {objects}) (:init {init}) " \
+           f"(:goal (done x0 x1 x2 x3 x4)))"
+
+
+def test_instantiation_stops_at_the_time_limit():
+    domain = parse_domain(DOMAIN)
+    problem = parse_problem(big_problem(), "p", domain)
+    t = time.perf_counter()
+    result = solve(problem, domain, time_limit=0.5)
+    assert time.perf_counter() - t < 2.0
+    assert result.status is Status.TIMEOUT and result.plan is None
+    assert result.statistics["stopped_in"] == "instantiation"
+
+
+def test_block_limit_restores_the_previous_handler():
+    before = signal.getsignal(signal.SIGALRM)
+    with pytest.raises(OutOfTime):
+        with time_limit(0.05):
+            while True:
+                pass
+    assert signal.getsignal(signal.SIGALRM) is before
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    with time_limit(None):  # no limit: nothing installed
+        assert signal.getsignal(signal.SIGALRM) is before
+
+
+def test_a_solvable_problem_within_the_limit_is_solved():
+    domain = parse_domain(DOMAIN)
+    problem = parse_problem(big_problem(5), "p", domain)
+    result = solve(problem, domain, time_limit=30)
+    assert result.status is Status.SOLVED and len(result.plan) == 1
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
