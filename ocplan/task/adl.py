@@ -37,16 +37,17 @@ GOAL_FACT = ("ocplan:goal",)
 class _Piece:
     """A normalised action, effect or rule: its join schema and what grounding needs."""
 
-    __slots__ = ("kind", "owner", "schema", "conjunct", "visible", "source", "lifted", "effect")
+    __slots__ = ("kind", "owner", "schema", "conjunct", "visible", "source", "lifted")
 
-    def __init__(self, kind, owner, schema, conjunct, visible, source, effect=None):
+    def __init__(self, kind, owner, schema, conjunct, visible, source):
         self.kind = kind            # "action", "effect" or "rule"
         self.owner = owner          # for an effect: index of its action piece
         self.schema = schema        # ast.Schema for _lift (a conjunction of literals)
         self.conjunct = conjunct    # the Conjunct (complex parts to ground)
-        self.visible = visible      # parameters shown in the plan (actions)
+        # An action's parameters shown in the plan (existentials come after);
+        # an effect's leading parameters that are its action's (its operator key).
+        self.visible = visible
         self.source = source        # the user's Schema or Axiom
-        self.effect = effect        # for effects: the ConditionalEffect (renamed)
         self.lifted = None
 
 
@@ -74,7 +75,7 @@ def normalise(domain: Domain) -> list[_Piece]:
                     pieces.append(_Piece("effect", owner,
                                          Schema(schema.name, eparams, body, e.add, e.delete,
                                                 span=e.span),
-                                         econj, len(params), schema, e))
+                                         econj, len(params), schema))
     for axiom in domain.axioms:
         head = Atom(axiom.predicate, tuple(Variable(p.name, p.span) for p in axiom.params), axiom.span)
         for conj in split(axiom.body, fresh):
