@@ -394,3 +394,35 @@ def test_interpreted_and_compiled_operator_builders_agree(adl_dir, ipc_dir, fold
         interpreted = module.instantiate(domain, problem)
         assert compiled == interpreted
         assert compiled.operators == interpreted.operators
+
+
+DIGEST = """
+import hashlib, sys
+from ocplan.pddl.parser import parse_domain_file, parse_problem_file
+from ocplan.task.instantiate import instantiate
+from ocplan.api import solve
+h = hashlib.sha256()
+for folder in sys.argv[2:]:
+    d = parse_domain_file(f"{sys.argv[1]}/{folder}/domain.pddl")
+    p = parse_problem_file(f"{sys.argv[1]}/{folder}/p02.pddl", d)
+    t = instantiate(d, p)
+    h.update(repr((t.facts, t.operators, t.axioms, t.init, t.goal)).encode())
+    h.update(repr([str(s) for s in solve(p, d).plan]).encode())
+print(h.hexdigest())
+"""
+
+
+def test_adl_tasks_and_plans_are_the_same_under_every_hash_seed(adl_dir):
+    import os
+    import subprocess
+    import sys
+
+    folders = ["airport-adl", "psr-middle", "schedule", "assembly", "trucks", "philosophers"]
+    digests = set()
+    for seed in ("0", "1", "4242"):
+        out = subprocess.run([sys.executable, "-c", DIGEST, str(adl_dir), *folders],
+                             env=dict(os.environ, PYTHONHASHSEED=seed), capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        digests.add(out.stdout)
+    assert len(digests) == 1
