@@ -61,7 +61,7 @@ _CREDITS = Credits(
     name="ocplan",
     author="the ocplan authors",
     contact="see the project's README",
-    website="https://pypi.org/project/ocplan/",
+    website="see the project's README",
     license="MIT",
     short_description="a pure-Python PDDL planner (STRIPS and ADL, satisficing and optimal)",
     long_description="ocplan parses the PDDL that unified-planning writes, instantiates it and "
@@ -233,16 +233,15 @@ class OcplanEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):
         for w in (*tr.domain.warnings, *tr.problem.warnings):
             log(LogLevel.WARNING, w)
         optimal = self.optimal or self.optimality_metric_required
-        progress = None
-        if output_stream is not None:
-            def progress(info: dict) -> None:
-                output_stream.write("[DEBUG] " + " ".join(f"{k}={v}" for k, v in info.items())
-                                    + "\n")
+        def progress(info: dict) -> None:
+            assert output_stream is not None
+            output_stream.write("[DEBUG] " + " ".join(f"{k}={v}" for k, v in info.items()) + "\n")
         try:
             res = solve(tr.problem, tr.domain, search=self.search, heuristic=self.heuristic,
                         optimal=optimal, weight=self.weight,
                         time_limit=None if timeout is None else max(0.0, timeout - (t1 - t0)),
-                        memory_limit_mb=self.memory_limit_mb, progress=progress,
+                        memory_limit_mb=self.memory_limit_mb,
+                        progress=None if output_stream is None else progress,
                         eliminate=self.eliminate)
         except OcplanError as e:  # e.g. a configuration refused for this task
             log(LogLevel.ERROR, str(e))
