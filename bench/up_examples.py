@@ -19,7 +19,9 @@ table and exits 1 if an optimal cost differs or a plan is invalid.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -105,6 +107,10 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--no-library", action="store_true")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
+    out = args.out.resolve() if args.out else None
+    # Fast Downward's translator leaves output.sas in the working directory
+    scratch = tempfile.TemporaryDirectory(prefix="up-examples-")
+    os.chdir(scratch.name)
 
     from unified_planning.shortcuts import get_environment
 
@@ -137,8 +143,10 @@ def main(argv: list[str]) -> int:
     summary = f"\n{equal + differ} problems solved by both: {equal} equal optimal costs, {differ} differ."
     table = "\n".join(rows) + "\n" + summary + "\n"
     print(table)
-    if args.out:
-        args.out.write_text(table)
+    if out:
+        out.write_text(table)
+    os.chdir(REPO)
+    scratch.cleanup()
     return 1 if bad else 0
 
 
