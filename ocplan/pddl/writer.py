@@ -36,18 +36,43 @@ def write_domain(domain: ast.Domain) -> str:
     preds = " ".join(
         f"({p.name}{' ' if p.params else ''}{_typed(p.params, '?')})" for p in domain.predicates)
     out.append(f"  (:predicates {preds})")
-    if domain.uses_costs:
-        out.append("  (:functions (total-cost) - number)")
+    functions = ["(total-cost)"] if domain.uses_costs else []
+    functions += [f"({f.name}{' ' if f.params else ''}{_typed(f.params, '?')})"
+                  for f in domain.functions]
+    if functions:
+        out.append(f"  (:functions {' - number '.join(functions)} - number)")
+    for ax in domain.axioms:
+        out.append(f"  (:derived ({ax.predicate}"
+                   f"{' ' if ax.params else ''}{_typed(ax.params, '?')}) {write_condition(ax.body)})")
     for s in domain.schemas:
-        effects = [str(a) for a in s.add] + [f"(not {a})" for a in s.delete]
-        if domain.uses_costs and s.cost:
-            effects.append(f"(increase (total-cost) {s.cost})")
         out.append(f"  (:action {s.name}")
         out.append(f"    :parameters ({_typed(s.params, '?')})")
         out.append(f"    :precondition {write_condition(s.pre)}")
-        out.append(f"    :effect (and {' '.join(effects)}))")
+        out.append(f"    :effect (and {' '.join(_effects(s, domain.uses_costs))}))")
     out.append(")")
     return "\n".join(out) + "\n"
+
+
+def _literals(add, delete) -> list[str]:
+    return [str(a) for a in add] + [f"(not {a})" for a in delete]
+
+
+def _effects(s: ast.Schema, uses_costs: bool) -> list[str]:
+    """The parts of a schema's effect: literals, conditional and universal
+    effects, the cost."""
+    parts = _literals(s.add, s.delete)
+    for e in s.effects:
+        text = f"(and {' '.join(_literals(e.add, e.delete))})"
+        if not (isinstance(e.condition, ast.And) and not e.condition.parts):
+            text = f"(when {write_condition(e.condition)} {text})"
+        if e.params:
+            text = f"(forall ({_typed(e.params, '?')}) {text})"
+        parts.append(text)
+    if uses_costs and s.cost_function is not None:
+        parts.append(f"(increase (total-cost) {s.cost_function})")
+    elif uses_costs and s.cost:
+        parts.append(f"(increase (total-cost) {s.cost})")
+    return parts
 
 
 def write_problem(problem: ast.Problem) -> str:
@@ -58,6 +83,7 @@ def write_problem(problem: ast.Problem) -> str:
         out.append(f"  (:objects {_typed(problem.objects)})")
     out.append("  (:init")
     out.extend(f"    {a}" for a in problem.init)
+    out.extend(f"    (= {v.term} {v.value})" for v in problem.functions)
     out.append("  )")
     out.append(f"  (:goal {write_condition(problem.goal)})")
     if problem.metric:

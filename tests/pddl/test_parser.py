@@ -263,3 +263,15 @@ def test_adl_round_trip_and_structure():
     assert [p.name for p in effect.params] == ["y"]
     assert effect.add == (ast.Atom("q", (ast.Variable("y"),)),)
     assert not d.is_strips()
+
+
+def test_adl_benchmarks_round_trip_through_the_writer(adl_dir):
+    from ocplan.pddl.parser import parse_domain_file, parse_problem_file
+    from ocplan.pddl.writer import write_domain, write_problem
+
+    for folder in sorted(p for p in adl_dir.iterdir() if p.is_dir()):
+        domain = parse_domain_file(folder / "domain.pddl")
+        again = parse_domain(write_domain(domain), "again.pddl")
+        assert again == domain, folder.name
+        problem = parse_problem_file(folder / "p01.pddl", domain)
+        assert parse_problem(write_problem(problem), "again.pddl", again) == problem, folder.name
