@@ -29,7 +29,7 @@ import inspect
 import os
 from typing import Any, Callable, Iterable
 
-from ocplan.errors import InputError, OcplanError
+from ocplan.errors import InputError
 from ocplan.pddl import ast
 
 __all__ = ["DomainBuilder", "ProblemBuilder", "ActionBuilder", "Type", "Var", "Formula",
@@ -484,7 +484,9 @@ class DomainBuilder:
 
     def pddl(self) -> str:
         """The domain as canonical PDDL (``ocplan.pddl.writer``)."""
-        return _domain_text(self.build())
+        from ocplan.pddl.writer import write_domain
+
+        return write_domain(self.build())
 
     def check(self) -> ast.Domain:
         """Parse ``pddl()`` back with ocplan's parser (its checks on the whole
@@ -682,31 +684,3 @@ def _requirements(schemas, uses_costs: bool, typed: bool) -> tuple[str, ...]:
     if uses_costs:
         req.append(":action-costs")
     return tuple(req)
-
-
-def _effect_text(s: ast.Schema, uses_costs: bool) -> str:
-    parts = [str(a) for a in s.add] + [f"(not {a})" for a in s.delete]
-    for e in s.effects:
-        lits = " ".join([str(a) for a in e.add] + [f"(not {a})" for a in e.delete])
-        inner = f"(and {lits})"
-        if e.condition != ast.And(()):
-            inner = f"(when {e.condition} {inner})"
-        if e.params:
-            inner = f"(forall ({ast._typed_vars(e.params)}) {inner})"
-        parts.append(inner)
-    if uses_costs and s.cost:
-        parts.append(f"(increase (total-cost) {s.cost})")
-    return f"    :effect (and {' '.join(parts)}))"
-
-
-def _domain_text(domain: ast.Domain) -> str:
-    """``write_domain``, with the effects of actions with conditional or
-    universal effects (which it does not print) written here."""
-    from ocplan.pddl.writer import write_domain
-
-    lines = write_domain(domain).split("\n")
-    effect_lines = [i for i, line in enumerate(lines) if line.startswith("    :effect ")]
-    for i, s in zip(effect_lines, domain.schemas):
-        if s.effects:
-            lines[i] = _effect_text(s, domain.uses_costs)
-    return "\n".join(lines)
