@@ -59,7 +59,8 @@ def eliminate_actions(task: GroundTask, plan: Plan, neighbourhood: bool = True,
     neighbourhood graph search, then elimination again when that helped."""
     if task.is_adl:
         # Several operators of an ADL task can share a name and arguments (split
-        # disjunctions, existential witnesses): the steps do not name them.
+        # disjunctions, existential witnesses): the steps do not name them.  So
+        # everything below is STRIPS only (plain mask updates, no finish_step).
         return plan
     ops = _operator_ids(task, plan)
     if ops is None:
@@ -108,7 +109,6 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
     operators (successors are recomputed: cheaper than keeping them)."""
     keep = [~d for d in task.del_mask]
     add, cost = task.add_mask, task.cost
-    step = task.finish_step
 
     def ops_of(u: int) -> list[int]:
         found = known.get(u)
@@ -120,7 +120,7 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
     nodes = {s}
     frontier = [s]
     for o in ops:
-        s = (s & keep[o]) | add[o] if step is None else task.apply(s, o)
+        s = (s & keep[o]) | add[o]
         if s not in nodes:
             nodes.add(s)
             frontier.append(s)
@@ -130,8 +130,6 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
         for u in frontier:
             for o in ops_of(u):
                 t = (u & keep[o]) | add[o]
-                if step is not None:
-                    t = step(u, o, t)
                 if t not in nodes:
                     if len(nodes) >= max_nodes:
                         complete = False
@@ -159,8 +157,6 @@ def _neighbourhood_shortest(task: GroundTask, applicable, known: dict, ops: list
             return path, complete
         for o in ops_of(u):
             t = (u & keep[o]) | add[o]
-            if step is not None:
-                t = step(u, o, t)
             if t in nodes:
                 nd = d + cost[o]
                 if nd < bound and nd < dist.get(t, nd + 1):

@@ -127,8 +127,9 @@ def test_decoder_matches_bits(n):
 
 
 def test_bitmask_hmax_equals_dijkstra_hmax_on_unit_costs():
-    from ocplan.search.heuristics.dijkstra import heap_exploration, hmax_value
+    from ocplan.search.heuristics.dijkstra import hmax_value
     from ocplan.search.heuristics.relaxed_task import RelaxedTask
+    from search_dijkstra_reference import heap_exploration
 
     for seed in range(30):
         task = random_task(seed, n_facts=8, n_ops=16)
@@ -207,8 +208,9 @@ def test_compiled_relaxed_step_equals_scanning():
 @pytest.mark.parametrize("seed", range(40))
 @pytest.mark.parametrize("costs", [False, True])
 def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
-    from ocplan.search.heuristics.dijkstra import hadd_value, heap_exploration
+    from ocplan.search.heuristics.dijkstra import hadd_value
     from ocplan.search.heuristics.relaxed_task import RelaxedTask
+    from search_dijkstra_reference import heap_exploration
 
     task = random_task(seed, n_facts=8, n_ops=18, costs=costs, zero_costs=costs)
     fast = HAddHeuristic(task)
@@ -233,6 +235,7 @@ def test_specialised_heap_loops_equal_the_shared_one(seed, scale):
 
     from ocplan.search.heuristics import dijkstra as dj
     from ocplan.search.heuristics.relaxed_task import RelaxedTask
+    from search_dijkstra_reference import heap_exploration
 
     task = random_task(seed, n_facts=9, n_ops=22, costs=True, zero_costs=True)
     rng = random.Random(seed)
@@ -243,11 +246,11 @@ def test_specialised_heap_loops_equal_the_shared_one(seed, scale):
     rt = RelaxedTask(task)
     assert max(rt.costs) > dj.BUCKET_MAX_COST and not dj.small_costs(rt)
     pairs = [(dj.heap_max_exploration(rt, dj.hmax_value),
-              dj.heap_exploration(rt, dj.hmax_value, "max", supporters=False))]
+              heap_exploration(rt, dj.hmax_value, "max", supporters=False))]
     for finish in (dj.hadd_value, dj.relaxed_plan, dj.hadd_and_plan):
         for supporters in (False, True) if finish is dj.hadd_value else (True,):
             pairs.append((dj.sum_exploration(rt, finish, supporters),
-                          dj.heap_exploration(rt, finish, "sum", supporters)))
+                          heap_exploration(rt, finish, "sum", supporters)))
 
     def norm(r):
         return (r[0], sorted(r[1])) if isinstance(r, tuple) else r

@@ -7,23 +7,22 @@ Per call: one copy of the distance list and of the operators' counters,
 then facts leave the queue in cost order; the exploration stops as soon as
 every goal is reached.  Two queues:
 
-- ``heap_exploration``: a heap of ``cost << shift | fact`` ints, any
-  non-negative integer costs; sum or max, best supporters recorded or not.
-  The heuristics call its specialised copies, ``heap_sum_exploration`` and
-  ``heap_max_exploration`` (same values and supporters, tested so); its loop,
-  ``heap_phase``, also takes the bucket queue's overflow;
+- a heap of ``cost << shift | fact`` ints, any non-negative integer costs:
+  ``heap_sum_exploration`` (hadd, best supporters recorded or not) and
+  ``heap_max_exploration`` (hmax), each on its own loop; the tests check both
+  against one parameterised reference (tests/search/search_dijkstra_reference.py);
 - ``bucket_exploration``: sums of small integer costs (``small_costs``), one
   list per cost (appends instead of heap operations); facts of equal cost
   leave in the order they were reached (FIFO), as in pyperplan and Fast
   Downward, so its best supporters are theirs.
 
-In ``heap_exploration`` and the bucket queue one int per operator packs two
-counters: the sum of its reached preconditions' costs above ``count_bits``,
-the number of preconditions still unreached below; one list update per
-(fact, operator) instead of two.  ``heap_sum_exploration`` keeps the two in
-separate lists (large costs would make the packed ints multi-digit).  For max
-the costs part stays 0: facts leave in cost order, so the precondition reached
-last has the largest cost.
+In the bucket queue one int per operator packs two counters: the sum of its
+reached preconditions' costs above ``count_bits``, the number of
+preconditions still unreached below; one list update per (fact, operator)
+instead of two.  ``heap_sum_exploration`` keeps the two in separate lists
+(large costs would make the packed ints multi-digit).  hmax needs only the
+count: facts leave in cost order, so the precondition reached last has the
+largest cost.
 
 A ``finish(goals, sup, pre, costs, dist)`` function makes the result once the
 goals are reached (``hadd_value``, ``hmax_value``, ``relaxed_plan``,
@@ -99,9 +98,9 @@ def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
 
 
 def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
-    """``heap_exploration(rt, finish, "sum", supporters)`` with the same values
-    and supporters, on its own loop."""
-    # Own loop, measured to pay: with large costs the packed counters become
+    """``state -> finish(...)`` by Dijkstra for sums on a heap; ``supporters``:
+    record each fact's best supporter in ``sup`` (for relaxed plans)."""
+    # Own loop, measured to pay: with large costs packed counters become
     # multi-digit ints; separate sum and count lists keep every int small.
     goals, n_goals = rt.goals, len(rt.goals)
     if not n_goals:
@@ -163,10 +162,9 @@ def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
 
 
 def heap_max_exploration(rt: RelaxedTask, finish):
-    """``heap_exploration(rt, finish, "max", supporters=False)`` with the same
-    values, on its own loop."""
+    """``state -> finish(...)`` by Dijkstra for maxima on a heap."""
     # Own loop, measured to pay: a plain count per operator (the precondition
-    # popped last has the largest cost) skips the shared loop's mask and branches.
+    # popped last has the largest cost) needs no packed counters nor branches.
     goals, n_goals = rt.goals, len(rt.goals)
     if not n_goals:
         return _constant(finish.empty)
@@ -216,52 +214,13 @@ def heap_max_exploration(rt: RelaxedTask, finish):
     return explore
 
 
-def heap_exploration(rt: RelaxedTask, finish, combine: str = "sum", supporters: bool = True):
-    """``state -> finish(...)`` by Dijkstra on a heap; ``combine``: "sum" (hadd)
-    or "max" (hmax); ``supporters``: record each fact's best supporter in
-    ``sup`` (for relaxed plans; otherwise ``sup`` is left alone)."""
-    if combine not in ("sum", "max"):
-        raise ValueError(f"combine must be 'sum' or 'max', not {combine!r}")
-    goals, n_goals = rt.goals, len(rt.goals)
-    if not n_goals:
-        return _constant(finish.empty)
-
-    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
-                packed0=list(rt.pre_count), summing=combine == "sum", record=supporters,
-                pre=rt.pre, adds=rt.adds, costs=rt.costs, no_pre=rt.no_pre, goals=goals,
-                n_goals=n_goals, sup=[-1] * rt.n_facts, shift=rt.shift, rt=rt,
-                heap_phase=heap_phase, heappush=heappush, finish=finish,
-                unreachable=finish.unreachable):
-        facts = decode(state)
-        dist = inf_dist[:]
-        packed = packed0[:]
-        for f in facts:
-            dist[f] = 0
-        if record:
-            for f in facts:
-                sup[f] = -1
-        heap = facts  # ascending fact ids with cost 0: already a heap
-        for o in no_pre:
-            c = costs[o]
-            for a in adds[o]:
-                if c < dist[a]:
-                    dist[a] = c
-                    if record:
-                        sup[a] = o
-                    heappush(heap, (c << shift) | a)
-        if heap_phase(rt, heap, n_goals, dist, packed, sup, summing, record):
-            return unreachable
-        return finish(goals, sup, pre, costs, dist)
-
-    return explore
-
-
-def heap_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list, packed: list[int],
-               sup: list[int], summing: bool, record: bool, heappop=heappop,
-               heappush=heappush) -> int:
-    """Dijkstra on ``heap`` (``cost << shift | fact`` keys) until it is empty
-    or ``todo`` more goals are reached: updates ``dist``, ``packed`` and (when
-    ``record``) ``sup``; returns the number of goals left unreached."""
+def overflow_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list,
+                   packed: list[int], sup: list[int], heappop=heappop,
+                   heappush=heappush) -> int:
+    """The bucket queue's costs from ``BUCKET_LIMIT`` on: Dijkstra for sums on
+    ``heap`` (``cost << shift | fact`` keys, the packed counters of
+    ``bucket_exploration``) until it is empty or ``todo`` more goals are
+    reached, best supporters recorded; returns the goals left unreached."""
     pre_of, adds, costs, is_goal = rt.pre_of, rt.adds, rt.costs, rt.is_goal
     cbits = rt.count_bits
     cmask, shift, fmask = (1 << cbits) - 1, rt.shift, rt.fact_mask
@@ -275,20 +234,16 @@ def heap_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list, packed: 
             todo -= 1
             if not todo:
                 break
-        if summing:  # add c to the costs part, count one precondition
-            inc, base = (c << cbits) - 1, 0
-        else:  # count only; c is the largest precondition cost so far
-            inc, base = -1, c
+        inc = (c << cbits) - 1  # add c to the costs part, count one precondition
         for o in pre_of[f]:
             v = packed[o] + inc
             packed[o] = v
             if not v & cmask:
-                oc = (v >> cbits) + base + costs[o]
+                oc = (v >> cbits) + costs[o]
                 for a in adds[o]:
                     if oc < dist[a]:
                         dist[a] = oc
-                        if record:
-                            sup[a] = o
+                        sup[a] = o
                         heappush(heap, (oc << shift) | a)
     return todo
 
@@ -309,7 +264,7 @@ def bucket_exploration(rt: RelaxedTask, finish):
                 no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
                 n_goals=n_goals, sup=[-1] * rt.n_facts,
                 bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
-                shift=rt.shift, rt=rt, heap_phase=heap_phase, heappush=heappush,
+                shift=rt.shift, rt=rt, overflow_phase=overflow_phase, heappush=heappush,
                 finish=finish, unreachable=finish.unreachable):
         facts = decode(state)
         dist = inf_dist[:]
@@ -360,7 +315,7 @@ def bucket_exploration(rt: RelaxedTask, finish):
         for k in range(c, top + 1):
             bk[k].clear()
         if overflow and todo:  # costs >= limit: on a heap
-            todo = heap_phase(rt, overflow, todo, dist, packed, sup, True, True)
+            todo = overflow_phase(rt, overflow, todo, dist, packed, sup)
         if todo:
             return unreachable
         return finish(goals, sup, pre, costs, dist)
