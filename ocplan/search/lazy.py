@@ -12,6 +12,17 @@ heap item per successor the heap holds one item ``h << 40 | parent`` per
 expansion, and a dict maps the parent to its remaining operators (stored
 reversed, so ``list.pop()`` yields them in ascending id order).  Popping order
 is exactly that of one entry per successor ordered by (h, parent, operator).
+
+Several heuristics (LAMA's hFF and lmcount: the ``lama`` search) or a
+path-dependent one (``heuristic.transition_function``, lmcount) run in
+``lazy_alternation_search``: one regular list per heuristic, and with preferred
+operators one preferred list per heuristic (the union of all heuristics'
+preferred operators), alternated as Fast Downward's alternation open list
+(lowest priority first, ties to the earlier list: the regular lists, then the
+preferred ones); every heuristic is evaluated once per new state, and any new
+best h boosts every preferred list.  A path-dependent heuristic is told each
+parent -> child transition, by state id.  The single-heuristic loop above is
+left as it is (it is the default search's).
 """
 from __future__ import annotations
 
@@ -30,6 +41,8 @@ DEFAULT_BOOST = 1000
 def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                        preferred: bool = True, boost: int = DEFAULT_BOOST,
                        successors: SuccessorGenerator | None = None) -> SearchResult:
+    if getattr(heuristic, "transition_function", None) is not None:  # path-dependent
+        return lazy_alternation_search(task, [heuristic], budget, preferred, boost, successors)
     if heuristic.preferred_function is None:
         preferred = False
     if preferred:
@@ -124,5 +137,148 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
             if cur_h < best_h:
                 best_h = cur_h
                 prio_pref -= boost
+            cur = tid
+            break
+
+
+def _evaluators(heuristics: list[Heuristic], preferred: bool) -> tuple[list, list]:
+    """Per heuristic ``root(state, sid)`` and ``child(parent_sid, op, state,
+    sid)``, both returning (h, preferred operators)."""
+    roots, children = [], []
+    for h in heuristics:
+        trans = getattr(h, "transition_function", None)
+        if trans is not None:
+            roots.append(h.root_function)
+            children.append(trans)
+            continue
+        if preferred and h.preferred_function is not None:
+            fn = h.preferred_function
+        else:
+            plain = h.function
+
+            def fn(state, plain=plain):
+                return plain(state), ()
+
+        roots.append(lambda state, sid, fn=fn: fn(state))
+        children.append(lambda p, o, state, sid, fn=fn: fn(state))
+    return roots, children
+
+
+def lazy_alternation_search(task: GroundTask, heuristics: list[Heuristic], budget: Budget,
+                            preferred: bool = True, boost: int = DEFAULT_BOOST,
+                            successors: SuccessorGenerator | None = None) -> SearchResult:
+    """Lazy GBFS over several heuristics in alternating open lists (see the
+    module).  Statistics as ``lazy_greedy_search``'s (``initial_h``: the
+    first heuristic's)."""
+    k = len(heuristics)
+    roots, children = _evaluators(heuristics, preferred)
+    succ = (successors or SuccessorGenerator(task)).function
+    safe = all(h.safe_dead_ends for h in heuristics)
+    keep, step, adds, cost, gm, gn = loop_tables(task)
+    neg = task.neg_mask
+    reg = StateRegistry(task.init)
+    index, states, g, parent, via, index_get = reg.tables()
+    init = task.init
+    if (init & gm) == gm and not (init & gn):
+        return finish(task, budget, Status.SOLVED, [], 0, 0, 0, 1)
+    evaluated = 1
+    expanded = generated = dead = 0
+    cur_hs = []
+    cur_pref: set[int] | list = set()
+    for root in roots:
+        h, pref = root(init, 0)
+        cur_hs.append(h)
+        if h == INF:
+            break
+        if pref:
+            cur_pref.update(pref)
+    h0 = cur_hs[0]
+    if INF in cur_hs:
+        return finish(task, budget, exhausted_status(0 if safe else 1), None, 0, 0, 1, 1,
+                      dead_ends=1, initial_h=h0)
+    best = list(cur_hs)
+    n_lists = 2 * k if preferred else k
+    heaps: list[list[int]] = [[] for _ in range(n_lists)]
+    pendings: list[dict[int, list[int]]] = [{} for _ in range(n_lists)]
+    prio = [0] * n_lists
+    lists = range(n_lists)
+    pref_lists = range(k, n_lists)
+    check = budget.check
+    cur = 0
+    while True:
+        s = states[cur]
+        expanded += 1
+        ops = succ(s)
+        if ops:
+            generated += len(ops)
+            ops.reverse()
+            for i in range(k):
+                heappush(heaps[i], (cur_hs[i] << SID_BITS) | cur)
+                pendings[i][cur] = ops if i == 0 else ops[:]
+            if cur_pref and preferred:
+                pops = [o for o in cur_pref if not s & neg[o]]
+                if pops:
+                    pops.sort(reverse=True)
+                    for i in pref_lists:
+                        heappush(heaps[i], (cur_hs[i - k] << SID_BITS) | cur)
+                        pendings[i][cur] = pops if i == k else pops[:]
+        while True:
+            # The list of lowest priority among the non-empty ones.
+            pick = -1
+            for i in lists:
+                if heaps[i] and (pick < 0 or prio[i] < prio[pick]):
+                    pick = i
+            if pick < 0:
+                return finish(task, budget, exhausted_status(0 if safe else dead), None,
+                              expanded, generated, evaluated, len(states), dead_ends=dead,
+                              initial_h=h0)
+            prio[pick] += 1
+            heap, pending = heaps[pick], pendings[pick]
+            p = heap[0] & SID_MASK
+            rest = pending[p]
+            o = rest.pop()
+            if not rest:
+                heappop(heap)
+                del pending[p]
+            t = (states[p] & keep[o]) | adds[o]
+            if step is not None:  # conditional effects, axioms (ocplan.task.strips)
+                t = step(states[p], o, t)
+            if index_get(t) is not None:
+                continue
+            tid = len(states)
+            index[t] = tid
+            states.append(t)
+            g.append(g[p] + cost[o])
+            parent.append(p)
+            via.append(o)
+            if (t & gm) == gm and not (t & gn):
+                return finish(task, budget, Status.SOLVED, reg.operator_path(tid), expanded,
+                              generated, evaluated, len(states), dead_ends=dead, initial_h=h0)
+            evaluated += 1
+            cur_hs = []
+            cur_pref = set()
+            for child in children:
+                h, pref = child(p, o, t, tid)
+                if h == INF:
+                    break
+                cur_hs.append(h)
+                if pref:
+                    cur_pref.update(pref)
+            if not evaluated & EVAL_CHECK_MASK:  # every evaluation, even of dead ends
+                limit = check(expanded, generated, evaluated, len(states))
+                if limit is not None:
+                    return finish(task, budget, limit, None, expanded, generated, evaluated,
+                                  len(states), dead_ends=dead, initial_h=h0)
+            if len(cur_hs) < k:
+                dead += 1
+                continue
+            progress = False
+            for i in range(k):
+                if cur_hs[i] < best[i]:
+                    best[i] = cur_hs[i]
+                    progress = True
+            if progress and preferred:
+                for i in pref_lists:
+                    prio[i] -= boost
             cur = tid
             break

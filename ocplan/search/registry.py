@@ -22,6 +22,7 @@ from ocplan.search.heuristics import (
     BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, Heuristic,
     HMaxHeuristic, LMCutHeuristic,
 )
+from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic
 from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
@@ -79,6 +80,8 @@ HEURISTICS: dict[str, HeuristicSpec] = {
         HeuristicSpec("hadd", HAddHeuristic, "sum of goal costs in the delete relaxation"),
         HeuristicSpec("hff", HFFHeuristic, "cost of a relaxed plan (FF), preferred operators"),
         HeuristicSpec("lmcut", LMCutHeuristic, "landmark-cut, admissible"),
+        HeuristicSpec("lmcount", LandmarkCountHeuristic,
+                      "landmark count (LAMA), path-dependent in lazy_gbfs, preferred operators"),
     )
 }
 
@@ -91,6 +94,25 @@ def _lazy_gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
     from ocplan.search.lazy import lazy_greedy_search
 
     return lazy_greedy_search(task, h, budget, preferred, successors=successors)
+
+
+def _lama(task, h, budget, weight, preferred, successors) -> SearchResult:
+    # LAMA's first iteration: lazy GBFS with the named heuristic (hFF by
+    # default) and lmcount in alternating open lists, preferred operators of
+    # both, boost 1000 (ocplan.search.lazy.lazy_alternation_search).
+    from ocplan.search.lazy import lazy_alternation_search
+
+    start = time.perf_counter()
+    heuristics = [h] if isinstance(h, LandmarkCountHeuristic) else [h, LandmarkCountHeuristic(task)]
+    graph = heuristics[-1].graph
+    setup = time.perf_counter() - start
+    result = lazy_alternation_search(task, heuristics, budget, preferred, successors=successors)
+    result.stats.extra.update(heuristics=",".join(x.name for x in heuristics),
+                              landmarks=len(graph.landmarks),
+                              landmark_orderings=len(graph.natural) + len(graph.greedy_necessary),
+                              landmark_seconds=graph.seconds,
+                              lmcount_setup_seconds=setup)
+    return result
 
 
 def _gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
@@ -141,6 +163,9 @@ SEARCHES: dict[str, SearchSpec] = {
         SearchSpec("lazy_gbfs", _lazy_gbfs,
                    "lazy greedy best-first with preferred operators (default)",
                    True, "hff", "never", default_preferred=True),
+        SearchSpec("lama", _lama,
+                   "LAMA's first iteration: lazy greedy, hFF and lmcount alternating, "
+                   "preferred operators", True, "hff", "never", default_preferred=True),
         SearchSpec("gbfs", _gbfs, "eager greedy best-first", True, "hff", "never",
                    default_preferred=False),
         SearchSpec("astar", _astar, "A* (weight 1) or weighted A* (f = g + w*h)", True,

@@ -179,8 +179,8 @@ def test_bad_arguments_raise_input_error(kwargs, words):
 
 
 def test_registry_tables_name_what_users_type():
-    assert set(SEARCHES) == {"astar", "wastar", "gbfs", "lazy_gbfs", "bfs", "ucs"}
-    assert set(HEURISTICS) == {"blind", "goalcount", "hmax", "hadd", "hff", "lmcut"}
+    assert set(SEARCHES) == {"astar", "wastar", "gbfs", "lazy_gbfs", "lama", "bfs", "ucs"}
+    assert set(HEURISTICS) == {"blind", "goalcount", "hmax", "hadd", "hff", "lmcut", "lmcount"}
     assert HEURISTICS["lmcut"].admissible and not HEURISTICS["hff"].admissible
     assert HEURISTICS["hff"].preferred_operators
 

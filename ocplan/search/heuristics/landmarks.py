@@ -1,0 +1,354 @@
+"""Fact landmarks with orderings, and LAMA's landmark-count heuristic.
+
+A *fact landmark* is a fact true at some point of every plan.  Landmarks are
+found on the delete relaxation (for ADL tasks its ``relaxed_view``: one
+operator per conditional effect, one per axiom; negative conditions dropped),
+where every real plan is a relaxed plan, so they are landmarks of the task:
+
+* **h^m=1 labels** (Zhu and Givan 2003, as in Keyder et al.): the greatest
+  fix point of ``L(p) = {p} u  /\\_{achievers o of p} \\/_{q in pre(o)} L(q)``
+  (``L(p) = {p}`` for facts of the initial state), computed with fact
+  bitmasks; every fact of ``L(g)`` for a goal ``g`` is a landmark, and
+  ``q in L(p)`` is a *natural* ordering (q is true strictly before p first is).
+* **Backchaining** (Richter, Helmert and Westphal 2008, without disjunctive
+  landmarks): for a landmark ``l`` not true initially, the relaxed
+  exploration from the initial state without the achievers of ``l`` gives its
+  *first achievers* (achievers applicable before ``l`` is ever true); a
+  precondition shared by all of them holds in the state right before ``l``
+  first becomes true: a landmark, *greedy-necessarily* ordered before ``l``.
+  New landmarks are backchained from in turn.
+
+Each landmark is proved when found, so a time cap on the backchaining keeps
+what was found; the h^m=1 labels are sound only at their fix point, so when
+they hit their cap they are dropped whole.
+
+Landmarks are fact ids, so the landmark sets (accepted, parents, children) are
+fact bitmasks like states: ``acc & state``, ``mask.bit_count()``.
+
+The heuristic (``LandmarkCountHeuristic``, "lmcount") is path-dependent, as
+LAMA's: per search node the set of *accepted* landmarks, the parent's plus the
+landmarks true in the node whose ordering parents are all accepted at the
+parent (the initial state accepts its true landmarks).  h = landmarks not
+accepted + accepted ones required again (false goals, or false with a
+greedy-necessary child not yet accepted), plus the true negative goals.  The
+lazy search (``ocplan.search.lazy``) passes it each parent -> child
+transition (``transition_function``); searches that only give a state get
+``function``, a path-free approximation (accepted = the initial state's
+landmarks and those true in the state).
+"""
+from __future__ import annotations
+
+import time
+
+from ocplan.search.heuristics.base import INF, Heuristic, relaxed_view
+from ocplan.task.strips import GroundTask, bits
+
+#: Seconds the landmark generation may take before it stops (keeping what is
+#: proved); the search then runs with fewer landmarks.
+GENERATION_SECONDS = 10.0
+
+
+class LandmarkGraph:
+    """Fact landmarks and orderings of a task (see the module).
+
+    ``landmarks``: ascending fact ids; ``mask``: their bitmask.  Per fact,
+    ``parents[f]`` is the mask of landmarks ordered before ``f`` (natural and
+    greedy-necessary), ``gn_children[f]`` the mask of landmarks ``f`` is
+    greedy-necessarily ordered before.  ``natural`` and ``greedy_necessary``
+    list the orderings as (before, after) pairs.  ``achievers[f]`` are the
+    view's operators adding ``f``."""
+
+    def __init__(self, task: GroundTask, seconds: float = GENERATION_SECONDS,
+                 use_hm1: bool = True, use_backchaining: bool = True) -> None:
+        start = time.perf_counter()
+        deadline = start + seconds
+        view, owner = relaxed_view(task)
+        self.view, self.owner = view, owner
+        n = view.n_facts
+        ops = view.operators
+        pre = [tuple(sorted(set(o.pre))) for o in ops]
+        adds = [tuple(sorted(set(o.add))) for o in ops]
+        pre_of: list[list[int]] = [[] for _ in range(n)]
+        achievers: list[list[int]] = [[] for _ in range(n)]
+        for o in range(len(ops)):
+            for f in pre[o]:
+                pre_of[f].append(o)
+            for f in adds[o]:
+                achievers[f].append(o)
+        self._pre, self._adds, self._pre_of = pre, adds, pre_of
+        self.achievers = achievers
+        init = view.init
+        init_facts = bits(init)
+        goals = sorted(set(view.goal))
+        parents = [0] * n
+        gn_children = [0] * n
+        lm = 0
+        for g in goals:
+            lm |= 1 << g
+        natural: set[tuple[int, int]] = set()
+        gn: set[tuple[int, int]] = set()
+        self.complete = True
+        if use_hm1:
+            labels = self._hm1_labels(n, init_facts, deadline)
+            if labels is None:
+                self.complete = False
+            else:
+                for g in goals:
+                    if labels[g] is not None:
+                        lm |= labels[g]
+                for p in bits(lm):
+                    lp = labels[p]
+                    if lp is None:
+                        continue
+                    before = lp & ~(1 << p)
+                    parents[p] |= before
+                    for q in bits(before):
+                        natural.add((q, p))
+        if use_backchaining:
+            queue = [f for f in bits(lm) if not init >> f & 1]
+            done = set()
+            while queue:
+                if time.perf_counter() > deadline:
+                    self.complete = False
+                    break
+                l = queue.pop()
+                if l in done:
+                    continue
+                done.add(l)
+                reached = self._reach_without(n, init_facts, l)
+                shared = -1
+                for o in achievers[l]:
+                    if all(reached[q] for q in pre[o]):
+                        m = 0
+                        for q in pre[o]:
+                            m |= 1 << q
+                        shared &= m
+                if shared == -1:  # no first achiever: l is unreachable
+                    continue
+                for p in bits(shared):
+                    gn.add((p, l))
+                    parents[l] |= 1 << p
+                    gn_children[p] |= 1 << l
+                    if not lm >> p & 1:
+                        lm |= 1 << p
+                        if not init >> p & 1:
+                            queue.append(p)
+        self.mask = lm
+        self.landmarks = bits(lm)
+        self.parents = parents
+        self.gn_children = gn_children
+        self.natural = sorted(natural)
+        self.greedy_necessary = sorted(gn)
+        self.seconds = time.perf_counter() - start
+
+    def _hm1_labels(self, n: int, init_facts: list[int], deadline: float):
+        """Per fact its h^m=1 label (a fact mask; None: unreachable), or None
+        when the deadline passes before the fix point."""
+        pre, adds, pre_of = self._pre, self._adds, self._pre_of
+        labels: list[int | None] = [None] * n
+        for f in init_facts:
+            labels[f] = 1 << f
+        missing = [len(p) for p in pre]
+        queue: list[int] = []  # operators to (re)evaluate
+        queued = bytearray(len(pre))
+        for o, c in enumerate(missing):
+            if c == 0:
+                queue.append(o)
+                queued[o] = 1
+        for f in init_facts:
+            for o in pre_of[f]:
+                missing[o] -= 1
+                if missing[o] == 0 and not queued[o]:
+                    queue.append(o)
+                    queued[o] = 1
+        steps = 0
+        while queue:
+            steps += 1
+            if not steps & 1023 and time.perf_counter() > deadline:
+                return None
+            o = queue.pop()
+            queued[o] = 0
+            lo = 0
+            for q in pre[o]:
+                lo |= labels[q]
+            for f in adds[o]:
+                old = labels[f]
+                new = lo | (1 << f)
+                if old is not None:
+                    new &= old
+                    if new == old:
+                        continue
+                labels[f] = new
+                for o2 in pre_of[f]:
+                    if old is None:
+                        missing[o2] -= 1
+                        if missing[o2]:
+                            continue
+                    elif missing[o2]:
+                        continue
+                    if not queued[o2]:
+                        queue.append(o2)
+                        queued[o2] = 1
+        return labels
+
+    def _reach_without(self, n: int, init_facts: list[int], fact: int) -> bytearray:
+        """Facts reached by the relaxed exploration from the initial state
+        without the operators that add ``fact`` (a 0/1 byte per fact)."""
+        pre, adds, pre_of = self._pre, self._adds, self._pre_of
+        banned = set(self.achievers[fact])
+        reached = bytearray(n)
+        stack = []
+        for f in init_facts:
+            reached[f] = 1
+            stack.append(f)
+        missing = [len(p) for p in pre]
+        for o, c in enumerate(missing):
+            if c == 0 and o not in banned:
+                for f in adds[o]:
+                    if not reached[f]:
+                        reached[f] = 1
+                        stack.append(f)
+        pop, push = stack.pop, stack.append
+        while stack:
+            for o in pre_of[pop()]:
+                missing[o] -= 1
+                if not missing[o] and o not in banned:
+                    for f in adds[o]:
+                        if not reached[f]:
+                            reached[f] = 1
+                            push(f)
+        return reached
+
+
+def landmark_graph(task: GroundTask) -> LandmarkGraph:
+    """The task's landmark graph, built once per task (cached on it)."""
+    graph = task.__dict__.get("_landmark_graph")
+    if graph is None:
+        graph = task.__dict__["_landmark_graph"] = LandmarkGraph(task)
+    return graph
+
+
+class LandmarkCountHeuristic(Heuristic):
+    """LAMA's landmark count (see the module); preferred operators: the
+    applicable operators achieving a *leaf* landmark (not accepted, false,
+    all ordering parents accepted).
+
+    ``transition_function(parent_id, op, state, state_id) -> (h, preferred)``
+    evaluates a state reached from the search node ``parent_id`` (its
+    accepted set stored by an earlier call) and stores the node's accepted
+    set under ``state_id``; ``root_function(state, state_id)`` starts a
+    search.  ``accepted[state_id]`` holds the sets (fact masks)."""
+
+    name = "lmcount"
+    preferred_operators = True
+    path_dependent = True
+
+    def __init__(self, task: GroundTask, graph: LandmarkGraph | None = None) -> None:
+        super().__init__(task)
+        graph = graph or landmark_graph(task)
+        self.graph = graph
+        lm = graph.mask
+        parents = graph.parents
+        gn_children = graph.gn_children
+        gm, gneg = task.goal_mask, task.goal_neg_mask
+        gn_parent_mask = 0
+        for f in graph.landmarks:
+            if gn_children[f]:
+                gn_parent_mask |= 1 << f
+        # False goals without any achiever: a true dead end.
+        no_achiever = 0
+        for f in task.goal:
+            if not graph.achievers[f]:
+                no_achiever |= 1 << f
+        # Achievers in the task's operator ids (ADL: the owners of effect
+        # operators; axioms achieve nothing a search applies).
+        owner = graph.owner
+        task_achievers: list[tuple[int, ...]] = [()] * task.n_facts
+        for f in graph.landmarks:
+            achs = graph.achievers[f]
+            if owner is not None:
+                achs = [owner[o] for o in achs if owner[o] >= 0]
+            task_achievers[f] = tuple(dict.fromkeys(achs))
+        pre_mask, neg_mask = task.pre_mask, task.neg_mask
+        accepted: dict[int, int] = {}
+        self.accepted = accepted
+        init_acc = task.init & lm
+
+        def value(state, acc, gm=gm, gneg=gneg, lm=lm, gn_parent_mask=gn_parent_mask,
+                  gn_children=gn_children, no_achiever=no_achiever):
+            h = (lm & ~acc).bit_count()
+            again = acc & ~state
+            if again:
+                false_goals = again & gm
+                if false_goals:
+                    if false_goals & no_achiever:
+                        return INF
+                    h += false_goals.bit_count()
+                r = again & gn_parent_mask & ~gm
+                while r:
+                    low = r & -r
+                    if gn_children[low.bit_length() - 1] & ~acc:
+                        h += 1
+                    r ^= low
+            if gneg:
+                h += (state & gneg).bit_count()
+            return h
+
+        def preferred(state, acc, lm=lm, parents=parents, task_achievers=task_achievers,
+                      pre_mask=pre_mask, neg_mask=neg_mask):
+            out = []
+            r = lm & ~acc & ~state
+            while r:
+                low = r & -r
+                r ^= low
+                f = low.bit_length() - 1
+                if parents[f] & ~acc:
+                    continue
+                for o in task_achievers[f]:
+                    pm = pre_mask[o]
+                    if (state & pm) == pm and not state & neg_mask[o]:
+                        out.append(o)
+            return list(dict.fromkeys(out)) if out else out
+
+        def progress(acc, state, lm=lm, parents=parents):
+            new = state & lm & ~acc
+            if not new:
+                return acc
+            add = 0
+            while new:
+                low = new & -new
+                new ^= low
+                if not parents[low.bit_length() - 1] & ~acc:
+                    add |= low
+            return acc | add
+
+        def transition(parent_id, op, state, state_id, accepted=accepted, value=value,
+                       preferred=preferred, progress=progress):
+            acc = progress(accepted[parent_id], state)
+            accepted[state_id] = acc
+            h = value(state, acc)
+            if h == INF or not h:
+                return h, []
+            return h, preferred(state, acc)
+
+        def root(state, state_id, accepted=accepted):
+            accepted.clear()
+            acc = state & lm  # the root accepts every landmark true in it
+            accepted[state_id] = acc
+            h = value(state, acc)
+            return h, ([] if h == INF or not h else preferred(state, acc))
+
+        def lmcount(state, init_acc=init_acc, lm=lm, value=value):
+            return value(state, init_acc | (state & lm))
+
+        def lmcount_preferred(state, init_acc=init_acc, lm=lm, value=value):
+            acc = init_acc | (state & lm)
+            h = value(state, acc)
+            return h, ([] if h == INF or not h else preferred(state, acc))
+
+        self.value_function = value
+        self.progress_function = progress
+        self.transition_function = transition
+        self.root_function = root
+        self.function = lmcount
+        self.preferred_function = lmcount_preferred
