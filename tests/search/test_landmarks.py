@@ -1,0 +1,235 @@
+"""Landmarks, their orderings, lmcount and the lama alternation
+(ocplan.search.heuristics.landmarks, ocplan.search.lazy).
+
+Landmarks and orderings are checked by brute force on the reachable state
+spaces of small tasks (random ones and IPC problems)."""
+from __future__ import annotations
+
+import random
+
+import pytest
+from search_randomtasks import random_task
+from search_reference import replay
+
+from ocplan.api import instantiate
+from ocplan.errors import InputError
+from ocplan.pddl import parse_domain_file, parse_problem_file
+from ocplan.search import Status, solve_task
+from ocplan.search.heuristics.base import INF
+from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic, LandmarkGraph
+from ocplan.search.successors import SuccessorGenerator
+from ocplan.task.strips import bits
+from ocplan.validate.symbolic import validate_symbolic
+
+SMALL_IPC = ["gripper/p01", "blocks/p01", "miconic/p01", "miconic/p02"]
+SOLVE_IPC = ["gripper/p02", "blocks/p03", "logistics00/p02", "depot/p01", "driverlog/p02",
+             "miconic/p03", "zenotravel/p02", "satellite/p02", "rovers/p02", "tpp/p03"]
+SOLVE_ADL = ["miconic-simpleadl/p02", "miconic-fulladl/p01", "assembly/p01", "schedule/p01"]
+
+
+def load(root, name):
+    domain, problem = name.split("/")
+    dom = parse_domain_file(root / domain / "domain.pddl")
+    prob = parse_problem_file(root / domain / f"{problem}.pddl", dom)
+    return dom, prob, instantiate(dom, prob)
+
+
+def successors(task, s):
+    return [(o, task.apply(s, o)) for o in range(len(task.operators)) if task.applicable(s, o)]
+
+
+def avoiding(task, forbidden: int, limit: int = 200_000):
+    """States reachable from the initial state through states with none of
+    the facts of ``forbidden`` (a mask), or None when the initial state has one."""
+    if task.init & forbidden:
+        return None
+    seen = {task.init}
+    stack = [task.init]
+    while stack:
+        s = stack.pop()
+        for _, t in successors(task, s):
+            if not t & forbidden and t not in seen:
+                seen.add(t)
+                stack.append(t)
+        assert len(seen) < limit, "state space too large for the brute-force check"
+    return seen
+
+
+def check_graph(task, graph: LandmarkGraph):
+    """Every landmark, natural and greedy-necessary ordering holds on every path."""
+    for f in graph.landmarks:
+        states = avoiding(task, 1 << f)
+        if states is None:
+            continue
+        assert not any(task.is_goal(s) for s in states), f"fact {f} is no landmark"
+        # and the relaxed task without f's achievers does not reach the goal
+        reached = graph._reach_without(task.n_facts, bits(task.init), f)
+        assert not all(reached[g] for g in task.goal)
+    for q, p in graph.natural:
+        # q true strictly before p: from states that never held q or p, no step reaches p.
+        states = avoiding(task, (1 << q) | (1 << p))
+        if states is None:
+            continue
+        for s in states:
+            assert not any(t >> p & 1 for _, t in successors(task, s)), (q, p)
+    for p, l in graph.greedy_necessary:
+        # p true right before l first becomes true.
+        states = avoiding(task, 1 << l)
+        if states is None:
+            continue
+        for s in states:
+            if any(t >> l & 1 for _, t in successors(task, s)):
+                assert s >> p & 1, (p, l)
+
+
+def solvable_random_tasks(n):
+    out = []
+    seed = 0
+    while len(out) < n:
+        task = random_task(seed, n_facts=9, n_ops=16)
+        seed += 1
+        r = solve_task(task, "bfs")
+        if r.solved:
+            out.append(task)
+    return out
+
+
+RANDOM = solvable_random_tasks(40)
+
+
+@pytest.mark.parametrize("task", RANDOM, ids=lambda t: t.name)
+def test_landmarks_and_orderings_of_random_tasks_hold_on_every_path(task):
+    graph = LandmarkGraph(task)
+    assert graph.complete
+    assert set(task.goal) <= set(graph.landmarks)
+    check_graph(task, graph)
+
+
+@pytest.mark.parametrize("name", SMALL_IPC)
+def test_landmarks_and_orderings_of_small_ipc_problems_hold(ipc_dir, name):
+    task = load(ipc_dir, name)[2]
+    graph = LandmarkGraph(task)
+    assert graph.complete and graph.greedy_necessary
+    assert len(graph.landmarks) > len(set(task.goal))  # more than the goals
+    check_graph(task, graph)
+
+
+def test_each_method_alone_is_sound_and_together_find_more(ipc_dir):
+    task = load(ipc_dir, "miconic/p02")[2]
+    hm1 = LandmarkGraph(task, use_backchaining=False)
+    back = LandmarkGraph(task, use_hm1=False)
+    both = LandmarkGraph(task)
+    assert not hm1.greedy_necessary and not back.natural
+    assert set(hm1.landmarks) | set(back.landmarks) <= set(both.landmarks)
+    check_graph(task, hm1)
+    check_graph(task, back)
+
+
+def walk_states(task, heuristic, seed, steps=40):
+    """A random walk from the initial state: (state, accepted, h) per step,
+    with the heuristic told each transition."""
+    rng = random.Random(seed)
+    succ = SuccessorGenerator(task).function
+    s = task.init
+    h, _ = heuristic.root_function(s, 0)
+    out = [(s, heuristic.accepted[0], h)]
+    for sid in range(1, steps):
+        ops = succ(s)
+        if not ops:
+            break
+        o = rng.choice(ops)
+        s = task.apply(s, o)
+        h, pref = heuristic.transition_function(sid - 1, o, s, sid)
+        for p in pref:
+            assert task.applicable(s, p)
+        out.append((s, heuristic.accepted[sid], h))
+    return out
+
+
+@pytest.mark.parametrize("name", ["gripper/p01", "blocks/p02", "logistics00/p01"])
+def test_lmcount_is_zero_exactly_on_goal_states_with_all_accepted(ipc_dir, name):
+    task = load(ipc_dir, name)[2]
+    h = LandmarkCountHeuristic(task)
+    mask = h.graph.mask
+    for seed in range(20):
+        previous = 0
+        for s, acc, value in walk_states(task, h, seed):
+            assert acc & previous == previous and acc & ~mask == 0  # accepted only grows
+            previous = acc
+            assert value != INF
+            assert (value == 0) == (task.is_goal(s) and acc == mask)
+    # along a plan, the goal state has everything accepted and h = 0
+    plan = solve_task(task, "lazy_gbfs", "hff").plan
+    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
+    s = task.init
+    h.root_function(s, 0)
+    for sid, step in enumerate(plan.steps, 1):
+        o = ops[(step.action, step.args)]
+        s = task.apply(s, o)
+        value, _ = h.transition_function(sid - 1, o, s, sid)
+    assert task.is_goal(s) and h.accepted[len(plan)] == mask and value == 0
+
+
+def test_a_landmark_is_accepted_only_after_its_ordering_parents(ipc_dir):
+    task = load(ipc_dir, "logistics00/p01")[2]
+    h = LandmarkCountHeuristic(task)
+    parents = h.graph.parents
+    for seed in range(10):
+        walk = walk_states(task, h, seed)
+        for (_, before, _), (s, acc, _) in zip(walk, walk[1:]):
+            for f in bits(acc & ~before):
+                assert s >> f & 1 and parents[f] & ~before == 0
+
+
+def validated(dom, prob, task, search, heuristic):
+    r = solve_task(task, search, heuristic, time_limit=20)
+    assert r.status is Status.SOLVED, (search, heuristic, r.status)
+    assert replay(task, r.plan)
+    v = validate_symbolic(dom, prob, r.plan.steps)
+    assert v.valid, v.message
+    return r
+
+
+@pytest.mark.parametrize("name", SOLVE_IPC)
+def test_lmcount_and_lama_plans_are_valid(ipc_dir, name):
+    dom, prob, task = load(ipc_dir, name)
+    validated(dom, prob, task, "lazy_gbfs", "lmcount")
+    r = validated(dom, prob, task, "lama", None)
+    assert r.stats.extra["heuristics"] == "hff,lmcount"
+    assert r.stats.extra["landmarks"] >= len(set(task.goal))
+    assert r.stats.evaluated >= r.stats.expanded > 0 and r.stats.extra["states"] > 0
+
+
+@pytest.mark.parametrize("name", SOLVE_ADL)
+def test_adl_tasks_run_on_the_relaxed_view(adl_dir, name):
+    dom, prob, task = load(adl_dir, name)
+    assert task.is_adl
+    validated(dom, prob, task, "lazy_gbfs", "lmcount")
+    validated(dom, prob, task, "lama", None)
+
+
+def test_lama_options_and_names():
+    task = RANDOM[0]
+    for pref in (True, False):
+        r = solve_task(task, "lama", preferred=pref)
+        assert r.solved and r.config["search"] == "lama" and r.config["preferred"] is pref
+    assert solve_task(task, "lama", "goalcount").stats.extra["heuristics"] == "goalcount,lmcount"
+    assert solve_task(task, "lama", "lmcount").stats.extra["heuristics"] == "lmcount"
+    # one-list searches get lmcount's path-free approximation
+    assert solve_task(task, "gbfs", "lmcount").solved
+    with pytest.raises(InputError, match="unknown heuristic"):
+        solve_task(task, "lama", "lmcont")
+    with pytest.raises(InputError, match="takes no weight"):
+        solve_task(task, "lama", weight=2)
+
+
+def test_unsolvable_and_trivial_tasks():
+    from search_toytasks import relaxed_solvable_unsolvable_task, relaxed_unreachable_task
+
+    for make in (relaxed_solvable_unsolvable_task, relaxed_unreachable_task):
+        task = make()
+        for search, h in (("lazy_gbfs", "lmcount"), ("lama", None)):
+            assert solve_task(task, search, h).status is Status.UNSOLVABLE
+    task = RANDOM[0]
+    goal_init = task.replace(init=task.goal_mask)
+    assert solve_task(goal_init, "lama").plan.steps == ()
