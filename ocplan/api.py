@@ -260,7 +260,7 @@ def _config(result: SearchResult) -> dict[str, Any]:
     weight other than 1 where they apply."""
     ran = result.config
     config = {"search": ran.get("search"), "heuristic": ran.get("heuristic")}
-    for key in ("phase", "preferred"):
+    for key in ("phase", "iteration", "preferred"):
         if key in ran:
             config[key] = ran[key]
     if ran.get("weight") not in (None, 1, 1.0):

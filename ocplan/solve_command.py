@@ -142,6 +142,13 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
                  f"{stats['operators']} operators (parsing {stats['parse_s']:.3f} s)",
                  f"; search: {stats['search_s']:.3f} s, {stats['expanded']} expanded, "
                  f"{stats['generated']} generated, {stats['evaluated']} evaluated"]
+        iterations = stats.get("iterations")
+        if iterations:
+            costs = ", ".join(f"{it['cost']}" if it["cost"] is not None else it["status"]
+                              for it in iterations)
+            lines.append(f"; anytime: {len(iterations)} iteration(s) (costs {costs}), best from "
+                         f"iteration {result.config.get('iteration')}, stopped: "
+                         f"{stats.get('anytime_stop', 'first iteration found no plan')}")
         if result.plan is not None:
             kind = "optimal" if result.optimal else "not proven optimal"
             raw = stats.get("plan_length_before_elimination")

@@ -209,7 +209,9 @@ def test_timeout_is_ocplans_time_limit():
         result = planner.solve(_corridor(6)[0], timeout=0.0)
     assert result.status is PGS.TIMEOUT and result.plan is None
     with OneshotPlanner(name="ocplan") as planner:
-        assert planner.solve(_corridor(6)[0], timeout=30).status is PGS.SOLVED_SATISFICING
+        # (the default's anytime loop on action costs may prove its plan optimal)
+        assert planner.solve(_corridor(6)[0], timeout=30).status in (PGS.SOLVED_SATISFICING,
+                                                                     PGS.SOLVED_OPTIMALLY)
 
 
 def test_log_messages_and_output_stream():

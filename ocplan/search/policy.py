@@ -14,8 +14,8 @@ never leaves this module), a fresh search runs for the rest of the time.
 ``phases`` lists what each phase did.  ``config["phase"]`` names the phase that
 produced the result.
 
-**Default** (``solve_default``): lazy greedy best-first search with hFF and
-preferred operators,
+**Default** (``solve_default``) on unit-cost tasks: lazy greedy best-first
+search with hFF and preferred operators (``_lazy_default``),
 
 1. hFF as in FF (relaxed planning graph layers, achievers of least
    difficulty): the cheapest per state and the better guide on most tasks;
@@ -26,8 +26,33 @@ preferred operators,
 Measured in-process on the 98 IPC problems (10 s each): phase 1 alone solves
 97 (not termes p05, where it stalls past 140k expansions), the hadd variant
 alone 97 (not grid p03); the most states phase 1 needed on a solved problem
-was about 13k (termes p04).  Tasks with action costs use hadd supporters from
-the start (FF's layers count operators, not costs), so they have one phase.
+was about 13k (termes p04).  (``_lazy_default`` on a task with action costs
+uses hadd supporters from the start, in one phase: FF's layers count
+operators, not costs.)
+
+**Default with action costs** (``solve_anytime``; any cost other than 1), an
+anytime loop as in LAMA: costs mislead hadd-based hFF (parcprinter p01: h(init)
+about 2 million, no plan in 25 s; with unit costs 0.03 s), so
+
+1. iteration 1 is ``_lazy_default`` on the task with unit costs
+   (``FIRST_COST_VIEW``, ``ocplan.search.anytime.cost_view``), the plan
+   re-costed with the real costs and shortened by action elimination;
+2. then, while time remains, searches with the real costs that prune every
+   state whose g reaches the best plan's cost (so each plan found is
+   cheaper): lazy greedy, then lazy weighted A* with weights 5, 3, 2, 1, and
+   1 again while it finds plans (``IMPROVE_WEIGHTS``), all with hFF on cost +
+   1 (``IMPROVE_COST_VIEW``: zero-cost operators still count) and preferred
+   operators (``ocplan.search.anytime.bounded_lazy_search``).  An iteration
+   whose open lists run empty proves that no cheaper plan exists: the status
+   is then SOLVED_OPTIMALLY and the loop ends; otherwise SOLVED.
+
+The best plan is returned (``config["iteration"]`` says which iteration found
+it, ``stats.extra["iterations"]`` lists each one, ``anytime_stop`` why the
+loop ended).  With a time limit the loop runs until shortly before it
+(``ANYTIME_RESERVE_S``); ocplan.api's backstop timer interrupting an
+iteration keeps the plan found before.  Without a time limit the improving
+iterations get budgets of states and of time (``IMPROVE_MIN_STATES``,
+``IMPROVE_MIN_S``).  Unit-cost tasks never enter the loop.
 
 **Optimal** (``solve_optimal``): A* with LM-cut (orbit A* when the task
 carries symmetry: ``ocplan.search.orbit``), or blind A* first where LM-cut is
@@ -60,6 +85,27 @@ COSTLY_LMCUT_WORK = 15_000
 #: state), 2^17 without (plain search is slower per state).
 BLIND_REAL_STATES = 1 << 20
 BLIND_PLAIN_STATES = 1 << 17
+#: The anytime default on tasks with action costs (``solve_anytime``): the
+#: costs the first iteration plans with ("one": unit costs, "plusone": cost +
+#: 1), the costs of the heuristic of the improving iterations, and their weights.
+FIRST_COST_VIEW = "one"
+IMPROVE_COST_VIEW = "plusone"
+IMPROVE_WEIGHTS = (5, 3, 2, 1)
+#: With a time limit the improving iterations stop this much before it (the
+#: answer still has to be post-processed and printed): the smaller of the two.
+ANYTIME_RESERVE_S = 1.0
+ANYTIME_RESERVE_SHARE = 0.05
+#: Without a time limit the improving iterations together may store
+#: max(IMPROVE_MIN_STATES, IMPROVE_STATES_FACTOR * the states the first
+#: iteration evaluated), and run for at most the first iteration's time,
+#: within [IMPROVE_MIN_S, IMPROVE_MAX_S] seconds: the state budget keeps the
+#: answer independent of the machine where it binds first, the time budget
+#: bounds the wait where evaluations are slow (hadd-based hFF on scanalyzer
+#: p01: about 130 states a second).
+IMPROVE_MIN_STATES = 20_000
+IMPROVE_STATES_FACTOR = 4
+IMPROVE_MIN_S = 5.0
+IMPROVE_MAX_S = 60.0
 
 
 def run_configuration(task: GroundTask, search: str | None = None,
@@ -82,7 +128,23 @@ def run_configuration(task: GroundTask, search: str | None = None,
 def solve_default(task: GroundTask, time_limit: float | None = None,
                   memory_limit_mb: float | None = None,
                   progress: ProgressCallback | None = None,
-                  ff_phase_states: int = FF_PHASE_STATES) -> SearchResult:
+                  ff_phase_states: int = FF_PHASE_STATES,
+                  improve_states: int | None = None) -> SearchResult:
+    """The default policy (see the module): on unit-cost tasks the lazy GBFS
+    of ``_lazy_default``; with action costs the anytime loop of
+    ``solve_anytime`` (its first iteration is ``_lazy_default`` on the task
+    with unit costs)."""
+    if task.unit_cost:
+        return _lazy_default(task, time_limit, memory_limit_mb, progress, ff_phase_states)
+    return solve_anytime(task, time_limit, memory_limit_mb, progress, ff_phase_states,
+                         improve_states)
+
+
+def _lazy_default(task: GroundTask, time_limit: float | None = None,
+                  memory_limit_mb: float | None = None,
+                  progress: ProgressCallback | None = None,
+                  ff_phase_states: int = FF_PHASE_STATES,
+                  successors=None) -> SearchResult:
     """Lazy GBFS + hFF + preferred operators, FF's relaxed plans first (see the module)."""
     from ocplan.search.heuristics.relaxation import HFFHeuristic
     from ocplan.search.lazy import lazy_greedy_search
@@ -92,7 +154,7 @@ def solve_default(task: GroundTask, time_limit: float | None = None,
     config = {"search": "lazy_gbfs", "heuristic": "hff", "preferred": True,
               "time_limit": time_limit, "memory_limit_mb": memory_limit_mb}
     try:
-        successors = SuccessorGenerator(task)
+        successors = successors or SuccessorGenerator(task)
         first_h = HFFHeuristic(task)
         if first_h.variant == "hadd":  # action costs: hadd supporters only
             result = lazy_greedy_search(task, first_h, Budget(time_limit, memory_limit_mb,
@@ -163,6 +225,128 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     second = astar("lmcut")
     second.stats.extra["lmcut_work"] = work
     return _two_phases(first, second, "blind", "lmcut", used)
+
+
+# --------------------------------------------------------------------------- anytime
+
+def _improvement_schedule():
+    """(name, greedy, weight) of the iterations after the first: lazy greedy,
+    then lazy weighted A* with weights 5, 3, 2, 1, and weight 1 again while it
+    finds plans."""
+    yield "lazy_gbfs", True, None
+    for w in IMPROVE_WEIGHTS:
+        yield f"lazy_wastar w={w}", False, w
+    while True:
+        yield f"lazy_wastar w={IMPROVE_WEIGHTS[-1]}", False, IMPROVE_WEIGHTS[-1]
+
+
+def solve_anytime(task: GroundTask, time_limit: float | None = None,
+                  memory_limit_mb: float | None = None,
+                  progress: ProgressCallback | None = None,
+                  ff_phase_states: int = FF_PHASE_STATES,
+                  improve_states: int | None = None) -> SearchResult:
+    """The default on tasks with action costs (see the module): the unit-cost
+    default first, then searches with the real costs that must beat the best
+    plan so far.  The best plan is returned, ``config["iteration"]`` says
+    which iteration found it (1-based) and ``stats.extra["iterations"]`` what
+    each did.  ``improve_states``: the states the improving iterations may
+    store together (default: no cap with a time limit, else see
+    ``IMPROVE_MIN_STATES``)."""
+    from ocplan.search.anytime import bounded_lazy_search, cost_view
+    from ocplan.search.heuristics.relaxation import HFFHeuristic
+    from ocplan.search.successors import SuccessorGenerator
+    from ocplan.timelimit import OutOfTime
+
+    start = time.perf_counter()
+    successors = SuccessorGenerator(task)
+    first = _lazy_default(cost_view(task, FIRST_COST_VIEW), time_limit, memory_limit_mb,
+                          progress, ff_phase_states, successors)
+    seconds = time.perf_counter() - start
+    first_phase = first.config.get("phase")
+    first_name = f"lazy_gbfs hff costs={FIRST_COST_VIEW} ({first_phase})"
+    if first.plan is None:
+        first.stats.extra["iterations"] = [_iteration(1, first_name, first, None, seconds)]
+        first.config["iteration"] = None
+        return first
+    best = _recost(task, first.plan)
+    found_in = 1
+    iterations = [_iteration(1, first_name, first, best, seconds)]
+    totals = [first.stats.expanded, first.stats.generated, first.stats.evaluated]
+    stop = "schedule"
+    status = Status.SOLVED
+    if time_limit is not None:
+        reserve = min(ANYTIME_RESERVE_S, ANYTIME_RESERVE_SHARE * time_limit)
+        until = start + time_limit - reserve
+        states_left = improve_states
+    else:  # no limit given: a budget of states and one of time, whichever ends first
+        until = time.perf_counter() + min(IMPROVE_MAX_S, max(IMPROVE_MIN_S, seconds))
+        states_left = improve_states if improve_states is not None else max(
+            IMPROVE_MIN_STATES, IMPROVE_STATES_FACTOR * first.stats.evaluated)
+    try:
+        heuristic = HFFHeuristic(cost_view(task, IMPROVE_COST_VIEW))
+        for n, (name, greedy, weight) in enumerate(_improvement_schedule(), 2):
+            left = None if until is None else until - time.perf_counter()
+            if left is not None and left <= 0:
+                stop = "time limit"
+                break
+            if states_left is not None and states_left <= 0:
+                stop = "state budget"
+                break
+            t = time.perf_counter()
+            r = bounded_lazy_search(task, heuristic,
+                                    Budget(left, memory_limit_mb, progress,
+                                           max_states=states_left),
+                                    weight=weight or 1, greedy=greedy, bound=best.cost,
+                                    successors=successors)
+            took = time.perf_counter() - t
+            for i, c in enumerate((r.stats.expanded, r.stats.generated, r.stats.evaluated)):
+                totals[i] += c
+            if states_left is not None:
+                states_left -= r.stats.extra.get("states", 0)
+            plan = None if r.plan is None else _recost(task, r.plan)
+            iterations.append(_iteration(n, name, r, plan, took))
+            if plan is not None:
+                if plan.cost < best.cost:
+                    best, found_in = plan, n
+                continue
+            if r.status is Status.UNSOLVABLE:  # nothing cheaper exists: best is optimal
+                status, stop = Status.SOLVED_OPTIMALLY, "proven optimal"
+            else:
+                stop = {Status.TIMEOUT: "time limit", Status.STATE_LIMIT: "state budget",
+                        Status.MEMOUT: "memory limit"}.get(r.status, r.status.value)
+            break
+    except OutOfTime:  # the caller's backstop timer (ocplan.api): keep the best plan
+        stop = "time limit"
+    except MemoryError:
+        stop = "memory limit"
+    stats = SearchStats(*totals, search_seconds=time.perf_counter() - start,
+                        extra=dict(first.stats.extra))
+    stats.extra["iterations"] = iterations
+    stats.extra["anytime_stop"] = stop
+    config = {"search": "anytime", "heuristic": "hff", "preferred": True,
+              "time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
+              "phase": iterations[found_in - 1]["config"], "iteration": found_in}
+    return SearchResult(status, best, stats, config)
+
+
+def _recost(task: GroundTask, plan):
+    """A plan found on a cost view, with its cost on ``task`` (steps unchanged),
+    shortened by action elimination with the real costs (``ocplan.search.postprocess``)."""
+    from ocplan.search.anytime import operator_ids
+    from ocplan.search.postprocess import eliminate_actions
+    from ocplan.search.result import Plan
+
+    ops = operator_ids(task, plan)
+    plan = Plan(steps=plan.steps, cost=sum(task.cost[o] for o in ops))
+    return eliminate_actions(task, plan)
+
+
+def _iteration(n: int, name: str, result: SearchResult, plan, seconds: float) -> dict:
+    return {"iteration": n, "config": name, "status": result.status.value,
+            "cost": None if plan is None else plan.cost,
+            "length": None if plan is None else len(plan),
+            "seconds": round(seconds, 6), "expanded": result.stats.expanded,
+            "evaluated": result.stats.evaluated}
 
 
 # --------------------------------------------------------------------------- phases

@@ -24,11 +24,13 @@ def test_second_phase_takes_over_when_the_first_stores_too_many_states():
     assert r.stats.expanded > r.stats.extra["ff_phase_expanded"]
 
 
-def test_action_costs_use_hadd_supporters_in_one_phase():
+def test_action_costs_run_the_anytime_loop_from_unit_costs():
+    # (tests/search/test_anytime.py has the details.)
     task = detour_task(unit=False)
     r = solve_default(task)
-    assert r.status is Status.SOLVED and replay(task, r.plan)
-    assert r.config["phase"] == "hadd"
+    assert r.solved and replay(task, r.plan)
+    assert r.config["search"] == "anytime"
+    assert r.stats.extra["iterations"][0]["config"] == "lazy_gbfs hff costs=one (ff)"
 
 
 def test_time_limit_covers_both_phases():
