@@ -24,6 +24,8 @@ _LAZY_COMMANDS = {
                "Write the object-centered initial state of a scene, using trained GMM models."),
     "train-grounding": ("ocplan.grounding.commands:train_grounding",
                         "Train the GMM predicate models on simulated scenes."),
+    "plan-scene": ("ocplan.pipeline_command:plan_scene_command",
+                   "Scene to checked plan: ground, solve, validate (and replay in PyBullet)."),
 }
 _LAZY_EXPERIMENT = {
     "scalability": ("ocplan.experiments.scalability:scalability_command",

@@ -24,3 +24,13 @@ UNSOLVED_INCOMPLETE = 11
 TIMEOUT = 20
 MEMOUT = 21
 INTERNAL_ERROR = 70
+
+#: The exit code of each search status (``ocplan.search.result.Status`` values).
+STATUS_EXIT = {
+    "solved": SUCCESS,
+    "solved-optimally": SUCCESS,
+    "unsolvable": UNSOLVABLE,
+    "unsolved": UNSOLVED_INCOMPLETE,
+    "timeout": TIMEOUT,
+    "memout": MEMOUT,
+}

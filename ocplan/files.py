@@ -11,6 +11,7 @@ from ocplan.errors import InputError, Span
 MAX_INPUT_BYTES = 64 * 1024 * 1024
 
 _BOM = b"\xef\xbb\xbf"
+_GZIP_MAGIC = b"\x1f\x8b"
 # O_NONBLOCK: should the path become a FIFO between the stat and the open, the
 # open does not wait for a writer (the fstat after it refuses the FIFO).
 _OPEN_FLAGS = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
@@ -66,11 +67,8 @@ def _check_mode(st: os.stat_result, p: str, kind: str) -> None:
                          f"{MAX_INPUT_BYTES // (1024 * 1024)} MiB)", source=p)
 
 
-def read_text(path: str | os.PathLike, kind: str) -> str:
-    """The UTF-8 text of ``path`` (a byte-order mark at its start is dropped);
-    ``kind`` names the file in messages ("PDDL", "plan").  Only a regular file
-    of at most MAX_INPUT_BYTES is read."""
-    p = os.fspath(path)
+def _read_bytes(p: str, kind: str) -> bytes:
+    """The bytes of ``p``, a regular file of at most MAX_INPUT_BYTES."""
     check_input_file(p, kind)
     try:
         fd = os.open(p, _OPEN_FLAGS)
@@ -85,6 +83,10 @@ def read_text(path: str | os.PathLike, kind: str) -> str:
     if len(data) > MAX_INPUT_BYTES:  # it grew after the check
         raise InputError(f"{kind} file too large (more than {MAX_INPUT_BYTES // (1024 * 1024)} "
                          f"MiB)", source=p)
+    return data
+
+
+def _decode(data: bytes, p: str) -> str:
     if data.startswith(_BOM):
         data = data[len(_BOM):]
     try:
@@ -92,6 +94,31 @@ def read_text(path: str | os.PathLike, kind: str) -> str:
     except UnicodeDecodeError as e:
         raise InputError(f"not a text file: invalid UTF-8 (byte 0x{data[e.start]:02x})",
                          _position(data, e.start, p)) from None
+
+
+def read_text(path: str | os.PathLike, kind: str) -> str:
+    """The UTF-8 text of ``path`` (a byte-order mark at its start is dropped);
+    ``kind`` names the file in messages ("PDDL", "plan").  Only a regular file
+    of at most MAX_INPUT_BYTES is read."""
+    p = os.fspath(path)
+    return _decode(_read_bytes(p, kind), p)
+
+
+def _gunzip(data: bytes, p: str, kind: str) -> bytes:
+    """``data`` decompressed, at most MAX_INPUT_BYTES of it."""
+    import zlib
+
+    inflate = zlib.decompressobj(wbits=31)  # gzip header and trailer
+    try:
+        out = inflate.decompress(data, MAX_INPUT_BYTES + 1)
+    except zlib.error as e:
+        raise InputError(f"not a {kind} file: damaged gzip data ({e})", source=p) from None
+    if len(out) > MAX_INPUT_BYTES:
+        raise InputError(f"{kind} file too large once decompressed (more than "
+                         f"{MAX_INPUT_BYTES // (1024 * 1024)} MiB)", source=p)
+    if not inflate.eof:
+        raise InputError(f"not a {kind} file: truncated gzip data", source=p)
+    return out
 
 
 def _position(data: bytes, offset: int, source: str) -> Span:
@@ -104,11 +131,15 @@ def _position(data: bytes, offset: int, source: str) -> Span:
 
 
 def read_json(path: str | os.PathLike, kind: str):
-    """The JSON value in ``path`` (read as ``read_text`` does); a syntax error
-    is an InputError at its line and column."""
+    """The JSON value in ``path`` (read as ``read_text`` does, gzip-compressed
+    or not); a syntax error is an InputError at its line and column."""
     import json
 
-    text = read_text(path, kind)
+    p = os.fspath(path)
+    data = _read_bytes(p, kind)
+    if data.startswith(_GZIP_MAGIC):
+        data = _gunzip(data, p, kind)
+    text = _decode(data, p)
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:

@@ -46,3 +46,18 @@ def library_domain_file(name: str) -> Path | None:
         if domain_name(candidate) == name:
             return candidate
     return None
+
+
+#: The grounding models the oc domain ships (``ocplan train-grounding --kind
+#: stacking --scenes 200 --seed 0 --max-components 200``; see
+#: ``ocplan.grounding.train.reduce_models``).
+GROUNDING_MODELS = "oc/grounding-models.json.gz"
+
+
+def shipped_grounding_models() -> Path | None:
+    """The shipped stacking models file, the default of ``ocplan ground`` and
+    ``ocplan plan-scene``, or None when the library is not installed."""
+    root = shipped_domains_dir()
+    if root is None or not (root / GROUNDING_MODELS).is_file():
+        return None
+    return root / GROUNDING_MODELS

@@ -91,12 +91,16 @@ def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str
 @click.option("--method", type=click.Choice(["gmm", "kde"]), default="gmm", show_default=True)
 @click.option("--mode", type=click.Choice(["online", "batch"]), default="online", show_default=True,
               help="online: ask the oracle only when unsure (the paper's loop); batch: learn every label.")
-@click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False), help="Models file to write (JSON).")
+@click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False),
+              help="Models file to write (JSON; gzip-compressed if the name ends in .gz).")
+@click.option("--max-components", type=click.IntRange(min=1), default=None,
+              help="Reduce each trained mixture to at most this many Gaussians (merging the closest; "
+                   "GMM only). The shipped models use 16.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 @click.option("--force", is_flag=True, help="Replace an existing models file.")
 @_model_options
-def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, out_file: str, no_progress: bool,
-                    force: bool, **params) -> None:
+def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, out_file: str,
+                    max_components: int | None, no_progress: bool, force: bool, **params) -> None:
     """Train predicate models on simulated PyBullet scenes, the geometric oracle as teacher."""
     from ocplan.grounding.train import train_grounding as train
 
@@ -105,14 +109,16 @@ def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, o
         if method == "kde":
             estimator = {}  # thr_dens and sigma0 are GMM parameters
         result = train(kind, scenes, seed, method, mode, out_file, progress=advance,
-                       estimator_params=estimator, predicate_params=predicate, force=force)
+                       estimator_params=estimator, predicate_params=predicate, force=force,
+                       max_components=max_components)
     click.echo(result.summary())
 
 
 @click.command("ground")
 @click.argument("scene_file", type=click.Path(dir_okay=False))
-@click.option("--models", "models_file", required=True, type=click.Path(dir_okay=False),
-              help="Models file from `ocplan train-grounding` (kind stacking).")
+@click.option("--models", "models_file", type=click.Path(dir_okay=False), default=None,
+              help="Models file from `ocplan train-grounding` (kind stacking; default: the models "
+                   "shipped with the oc domain).")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
               help="Problem file to write (default: print it).")
 @click.option("--name", default=None, help="Problem name (default: from the scene file name).")
@@ -120,7 +126,7 @@ def train_grounding(kind: str, scenes: int, seed: int, method: str, mode: str, o
               help="Answer the queries the models are unsure about with the geometric oracle "
                    "(contacts computed in PyBullet) instead of decoding them from both directions of each contact.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file not written by `ocplan ground`.")
-def ground(scene_file: str, models_file: str, out_file: str | None, name: str | None, ask_oracle: bool,
+def ground(scene_file: str, models_file: str | None, out_file: str | None, name: str | None, ask_oracle: bool,
            force: bool) -> None:
     """Write the object-centered (oc domain) planning problem of a scene.
 

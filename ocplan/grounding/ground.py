@@ -39,6 +39,7 @@ class GroundedState:
     facts: list[str]
     goal: list[str]
     unsure: list[Estimate] = field(default_factory=list)
+    true_atoms: frozenset = frozenset()  # the (predicate, x, y) atoms decided true
 
 
 def up_face(obj) -> str:
@@ -91,6 +92,7 @@ def ground_scene(scene: Scene, grounder: SymbolGrounder, teacher: Teacher | None
         unsure = [e for e in estimates if e.decision == ASK]
     state = state_from_atoms(scene, true_atoms)
     state.unsure = unsure
+    state.true_atoms = true_atoms
     return state
 
 
@@ -213,7 +215,7 @@ class GroundResult:
 
 def run_ground(
     scene_path: str | Path,
-    models_path: str | Path,
+    models_path: str | Path | None = None,
     out: str | Path | None = None,
     name: str | None = None,
     teacher: Teacher | None = None,
@@ -221,8 +223,15 @@ def run_ground(
 ) -> GroundResult:
     """Ground a scene file with a models file; write the problem to ``out`` (if given).
 
-    ``out`` may replace an earlier output of ``ocplan ground``; any other existing
-    file (above all the inputs) is left alone unless ``force``."""
+    ``models_path`` defaults to the models the oc domain ships.  ``out`` may
+    replace an earlier output of ``ocplan ground``; any other existing file
+    (above all the inputs) is left alone unless ``force``."""
+    if models_path is None:
+        from ocplan.library import shipped_grounding_models
+
+        models_path = shipped_grounding_models()
+        if models_path is None:
+            raise InputError("no models file given and no shipped models found; pass --models")
     scene_path, models_path = Path(scene_path), Path(models_path)
     scene = load_scene(scene_path)
     grounder = load_models(models_path)

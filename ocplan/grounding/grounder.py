@@ -272,10 +272,14 @@ def check_settings(method: str, estimator_params: Mapping[str, Any], predicate_p
 
 
 def save_models(grounder: SymbolGrounder, path: str | Path) -> None:
-    """Write the grounder's models as JSON."""
-    text = json.dumps(grounder.to_dict(), separators=(",", ":"), allow_nan=False)
+    """Write the grounder's models as JSON, gzip-compressed if ``path`` ends in ``.gz``."""
+    data = (json.dumps(grounder.to_dict(), separators=(",", ":"), allow_nan=False) + "\n").encode()
+    if str(path).endswith(".gz"):
+        import gzip
+
+        data = gzip.compress(data, compresslevel=9, mtime=0)  # mtime 0: the same models, the same bytes
     try:
-        Path(path).write_text(text + "\n")
+        Path(path).write_bytes(data)
     except OSError as e:
         raise InputError(f"cannot write models file: {e.strerror}", source=str(path)) from None
 

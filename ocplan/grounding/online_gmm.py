@@ -204,6 +204,75 @@ class OnlineGMM(ParamsMixin):
         X = np.array([rng.multivariate_normal(self.means_[k], eff[k]) for k in labels]).reshape(n_samples, -1)
         return X, labels
 
+    # ------------------------------------------------------------ reduction
+    def reduced(self, max_components: int) -> "OnlineGMM":
+        """A copy with at most ``max_components`` Gaussians, merged greedily.
+
+        Each step merges the pair whose moment-preserving merge (same count,
+        mean and covariance as the pair together) loses the least, by Runnalls'
+        upper bound on the KL divergence of the mixture before and after:
+        ``((w_i + w_j) log|S_ij| - w_i log|S_i| - w_j log|S_j|) / 2``, on the
+        floored covariances the densities use.  Gaussian generation leaves
+        hundreds of one-sample Gaussians in a model of a wide region (the
+        "not touching" side of a face predicate); merged, they are a few
+        broad ones.  The copy keeps learning like any OnlineGMM."""
+        self._check_fitted("reduced")
+        if max_components < 1:
+            raise ValueError("max_components must be at least 1")
+        out = OnlineGMM(**self.get_params())
+        out._start(self.n_features_in_)
+        out.n_samples_seen_ = self.n_samples_seen_
+        w, mu, cov = self.counts_.copy(), self.means_.copy(), self.covariances_.copy()
+        alive = np.ones(len(w), dtype=bool)
+        floor = np.diag(self._floor)
+
+        def logdet(c: np.ndarray) -> np.ndarray:
+            return np.linalg.slogdet(c + floor)[1]
+
+        def merged(i: int, js: np.ndarray):
+            wij = w[i] + w[js]
+            a, b = (w[i] / wij)[:, None], (w[js] / wij)[:, None]
+            m = a * mu[i] + b * mu[js]
+            d = mu[i] - mu[js]
+            c = a[:, :, None] * cov[i] + b[:, :, None] * cov[js] + (a * b)[:, :, None] * d[:, :, None] * d[:, None, :]
+            return wij, m, c
+
+        own = logdet(cov)
+
+        def costs(i: int) -> np.ndarray:
+            row = np.full(len(w), np.inf)
+            js = np.nonzero(alive)[0]
+            js = js[js != i]
+            if len(js):
+                wij, _, c = merged(i, js)
+                row[js] = 0.5 * (wij * logdet(c) - w[i] * own[i] - w[js] * own[js])
+            return row
+
+        if alive.sum() > max_components:
+            cost = np.array([costs(i) for i in range(len(w))])
+            while alive.sum() > max_components:
+                i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+                wij, m, c = merged(i, np.array([j]))
+                w[i], mu[i], cov[i] = wij[0], m[0], 0.5 * (c[0] + c[0].T)
+                own[i] = logdet(cov[i][None])[0]
+                alive[j] = False
+                cost[j, :] = cost[:, j] = np.inf
+                cost[i, :] = costs(i)
+                cost[:, i] = cost[i, :]
+        keep = np.nonzero(alive)[0]
+        out._set_components(w[keep], mu[keep], cov[keep])
+        return out
+
+    def _set_components(self, counts: np.ndarray, means: np.ndarray, covariances: np.ndarray) -> None:
+        """Replace the Gaussians (soft counts, means, raw covariances) and their factors."""
+        K, d = len(counts), self.n_features_in_
+        self.counts_ = np.asarray(counts, dtype=np.float64).reshape(K)
+        self.means_ = np.asarray(means, dtype=np.float64).reshape(K, d)
+        self.covariances_ = np.asarray(covariances, dtype=np.float64).reshape(K, d, d)
+        factors = [self._factor(c) for c in self.covariances_]
+        self._prec_chol = np.array([f[0] for f in factors]).reshape(K, d, d)
+        self._half_logdet = np.array([f[1] for f in factors]).reshape(K)
+
     # --------------------------------------------------------- persistence
     def to_dict(self) -> dict[str, Any]:
         params = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in self.get_params().items()}
@@ -228,11 +297,6 @@ class OnlineGMM(ParamsMixin):
             d = int(state["n_features_in"])
             model._start(d)
             model.n_samples_seen_ = int(state["n_samples_seen"])
-            model.counts_ = np.asarray(state["counts"], dtype=np.float64).reshape(-1)
-            K = len(model.counts_)
-            model.means_ = np.asarray(state["means"], dtype=np.float64).reshape(K, d)
-            model.covariances_ = np.asarray(state["covariances"], dtype=np.float64).reshape(K, d, d)
-            factors = [model._factor(c) for c in model.covariances_]
-            model._prec_chol = np.array([f[0] for f in factors]).reshape(K, d, d)
-            model._half_logdet = np.array([f[1] for f in factors])
+            counts = np.asarray(state["counts"], dtype=np.float64).reshape(-1)
+            model._set_components(counts, state["means"], state["covariances"])
         return model

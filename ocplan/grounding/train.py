@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+import numpy as np
+
 from ocplan.errors import InputError
 from ocplan.grounding.experiment import DEFAULT_GMM_PARAMS, DEFAULT_KDE_PARAMS, DEFAULT_PREDICATE_PARAMS, PAPER_PREDICATES
 from ocplan.grounding.features import OBJECT_RANGES, WORLD_RANGES, FeatureMap
@@ -88,14 +90,20 @@ def train_grounding(
     estimator_params: Mapping[str, Any] | None = None,
     predicate_params: Mapping[str, Any] | None = None,
     force: bool = False,
+    max_components: int | None = None,
 ) -> TrainResult:
-    """Train models on ``scenes`` random scenes of ``kind``; save them to ``out`` when given.
+    """Train models on ``scenes`` random scenes of ``kind``; save them to ``out``
+    when given (gzip-compressed if it ends in ``.gz``).  With
+    ``max_components``, each trained mixture is then reduced to at most that
+    many Gaussians (``reduce_models``).
 
     An existing ``out`` is not replaced unless ``force``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r} (expected one of {', '.join(MODES)})")
     if scenes < 1:
         raise InputError("--scenes must be at least 1")
+    if max_components is not None and (method != "gmm" or max_components < 1):
+        raise InputError("--max-components needs --method gmm and a positive number")
     out_path = Path(out) if out is not None else None
     if out_path is not None and out_path.is_dir():
         raise InputError("--out is a directory; give a file name", source=str(out_path))
@@ -118,6 +126,41 @@ def train_grounding(
                 instructions += len(atoms)
         if progress:
             progress(1)
+    if max_components is not None:
+        reduce_models(grounder, max_components)
     if out_path is not None:
         save_models(grounder, out_path)
     return TrainResult(grounder, scenes, queries, instructions, wrong, out_path)
+
+
+def reduce_models(grounder: SymbolGrounder, max_components: int, digits: int = 7) -> None:
+    """Reduce every GMM of the grounder to at most ``max_components`` Gaussians
+    (``OnlineGMM.reduced``) and round their statistics to ``digits``
+    significant digits, in place (so the models saved are the models in memory).
+
+    Online learning leaves each face model's negative side with about 900
+    Gaussians, most of one sample each: 10 MB of models after 200 scenes.
+    Measured with bench/grounding_models.py (100 generated scenes, 60 held-out
+    simulated scenes): all 100 generated scenes ground exactly at every size
+    tried (8 to 900 Gaussians); held-out, 54/60 scenes exact and 21 wrong facts
+    unreduced, 54/60 and 21 with 200, 53/60 and 25 with 100, 54/60 and 24 with
+    16.  What reduction costs is confidence: the models are unsure of 27
+    queries per scene unreduced, 30 with 200, 45 with 100, 93 with 16 (each one
+    asked of the teacher with ``--ask-oracle``).  Rounding to 7 digits changes
+    no decision.  ``domains/oc`` ships the models reduced to 200 (0.5 MB
+    compressed), which ground four times faster."""
+    for model in grounder.predicates.values():
+        for side in ("positive_", "negative_"):
+            estimator = getattr(model, side, None)
+            if estimator is None or not estimator.n_components_:
+                continue
+            if estimator.n_components_ > max_components:
+                estimator = estimator.reduced(max_components)
+                setattr(model, side, estimator)
+            estimator._set_components(*(_round(a, digits) for a in
+                                        (estimator.counts_, estimator.means_, estimator.covariances_)))
+
+
+def _round(values: np.ndarray, digits: int) -> np.ndarray:
+    """``values`` to ``digits`` significant digits (as ``'%.{digits}g'`` prints them)."""
+    return np.vectorize(lambda v: float(f"{v:.{digits}g}"), otypes=[float])(values)
