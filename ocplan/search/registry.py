@@ -98,11 +98,17 @@ def _lazy_gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
 
 def _lama(task, h, budget, weight, preferred, successors) -> SearchResult:
     # LAMA's first iteration: lazy GBFS with the named heuristic (hFF by
-    # default) and lmcount in alternating open lists, preferred operators of
-    # both, boost 1000 (ocplan.search.lazy.lazy_alternation_search).
+    # default, on unit costs as lama-first's) and lmcount (unit counts) in
+    # alternating open lists, preferred operators of both, boost 1000
+    # (ocplan.search.lazy.lazy_alternation_search).
     from ocplan.search.lazy import lazy_alternation_search
 
     start = time.perf_counter()
+    if isinstance(h, HFFHeuristic) and not task.unit_cost:
+        # As lama-first (cost_type=one): hFF on unit costs, FF's relaxed plans.
+        unit = task.replace(operators=tuple(o.replace(cost=1) for o in task.operators),
+                            unit_cost=True)
+        h = HFFHeuristic(unit)
     heuristics = [h] if isinstance(h, LandmarkCountHeuristic) else [h, LandmarkCountHeuristic(task)]
     graph = heuristics[-1].graph
     setup = time.perf_counter() - start
