@@ -103,8 +103,13 @@ def test_summary_pairs_the_encodings():
     ]
     s = scalability.summarize(rows)
     assert s["encodings"]["oc"]["solved"] == 1 and s["encodings"]["hybrid"]["solved"] == 2
-    assert s["paired"] == {"instances": 1, "oc_faster": 1, "median_time_ratio_oc_over_hybrid": 0.5,
-                           "oc_shorter_plan": 1, "hybrid_shorter_plan": 0}
+    paired = s["paired"]
+    assert {k: paired[k] for k in ("instances", "oc_faster", "median_time_ratio_oc_over_hybrid",
+                                   "oc_shorter_plan", "hybrid_shorter_plan")} == {
+        "instances": 1, "oc_faster": 1, "median_time_ratio_oc_over_hybrid": 0.5,
+        "oc_shorter_plan": 1, "hybrid_shorter_plan": 0}
+    assert paired["time"]["median"] == 0.5 and paired["expanded"]["median"] == round(5 / 9, 3)
+    assert "wilcoxon_p" not in paired["time"]  # one pair cannot be tested
 
 
 def test_a_plan_left_by_an_interrupted_run_is_not_overwritten(tmp_path):
@@ -123,3 +128,84 @@ def test_summary_reads_rows_from_a_csv(small_run):
     out, result, _ = small_run
     assert not (out / "results.partial.csv").exists()
     assert scalability.summarize(_rows(out / "results.csv"))["encodings"] == result.summary["encodings"]
+
+
+def test_paired_ratios_and_the_signed_rank_test():
+    from ocplan.experiments.analysis import summarize
+
+    rows = []
+    for i in range(12):  # oc twice as fast on 10 scenes, slower on 2
+        t_oc = 1.0 if i < 10 else 3.0
+        for enc, t in (("oc", t_oc), ("hybrid", 2.0)):
+            rows.append({"instance": i, "encoding": enc, "plan_length": 6, "total_s": t, "valid": True,
+                         "optimal": True, "expanded": 10, "instantiate_s": 0.1, "search_s": t - 0.1,
+                         "operators": 5})
+    time = summarize(rows)["paired"]["time"]
+    assert (time["n"], time["median"], time["oc_lower"], time["hybrid_lower"]) == (12, 0.5, 10, 2)
+    assert time["min"] == 0.5 and time["max"] == 1.5 and time["q1"] == 0.5
+    from scipy.stats import wilcoxon
+    import math
+
+    logs = [math.log(0.5)] * 10 + [math.log(1.5)] * 2
+    assert time["wilcoxon_p"] == float(f"{wilcoxon(logs).pvalue:.3g}") < 0.05
+    assert summarize(rows)["encodings"]["oc"]["optimal"] == 12
+
+
+def test_optimal_config_proves_both_encodings_to_the_same_length(tmp_path):
+    result = scalability.run_scalability(2, 2, seed=3, out_dir=tmp_path, jobs=1, config="optimal", plot=True,
+                                         progress_stream=io.StringIO())
+    rows = _rows(tmp_path / "results.csv")
+    assert all(r["optimal"] == "True" and r["valid"] == "True" for r in rows)
+    by = {(r["instance"], r["encoding"]): int(r["plan_length"]) for r in rows}
+    assert all(by[(i, "oc")] == by[(i, "hybrid")] for i in ("0", "1"))
+    assert (tmp_path / "paired.png").read_bytes()[:4] == b"\x89PNG"
+    assert "proven optimal" in (tmp_path / "summary.md").read_text()
+    assert "oc/hybrid time" in scalability.summary_table(result.summary)
+
+
+def test_an_interrupted_run_resumes_with_only_the_missing_solves(small_run, tmp_path):
+    out, _, _ = small_run
+    rows = _rows(out / "results.csv")
+    run = tmp_path / "run"
+    scalability.run_scalability(3, 2, seed=7, out_dir=run, jobs=1, plot=False, progress_stream=io.StringIO())
+    # make it look interrupted after four rows, the last one cut short
+    (run / "results.csv").unlink()
+    with (run / "results.partial.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=scalability.COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows[:4])
+        f.write("2,oc,default,\n")
+    with pytest.raises(InputError, match="--resume"):
+        scalability.run_scalability(3, 2, seed=7, out_dir=run, jobs=1, progress_stream=io.StringIO())
+    with pytest.raises(InputError, match="other settings"):
+        scalability.run_scalability(3, 2, seed=8, out_dir=run, jobs=1, resume=True, progress_stream=io.StringIO())
+    solved = []
+    result = scalability.run_scalability(3, 2, seed=7, out_dir=run, jobs=1, plot=False, resume=True,
+                                         on_progress=lambda done, total: solved.append(done),
+                                         progress_stream=io.StringIO())
+    assert len(solved) == 2 and result.summary["resumed_rows"] == 4
+    strip = lambda rows: [{k: r[k] for k in STABLE} for r in rows]  # noqa: E731
+    assert strip(_rows(run / "results.csv")) == strip(rows)
+    with pytest.raises(InputError, match="nothing to resume"):
+        scalability.run_scalability(3, 2, seed=7, out_dir=run, jobs=1, resume=True, progress_stream=io.StringIO())
+
+
+def test_a_dask_cluster_gives_the_same_rows(small_run, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out, _, _ = small_run
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        scalability.run_scalability(3, 2, seed=7, out_dir=tmp_path, plot=False, executor="dask",
+                                    scheduler=cluster.scheduler_address, progress_stream=io.StringIO())
+    strip = lambda rows: [{k: r[k] for k in STABLE} for r in rows]  # noqa: E731
+    assert strip(_rows(tmp_path / "results.csv")) == strip(_rows(out / "results.csv"))
+    assert (tmp_path / "plans" / "oc" / "stacking-b2-s7.plan").read_text() == \
+        (out / "plans" / "oc" / "stacking-b2-s7.plan").read_text()
+
+
+def test_executor_options_are_checked_before_anything_runs(tmp_path, monkeypatch):
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
+    with pytest.raises(InputError, match="unknown executor"):
+        scalability.run_scalability(1, 2, out_dir=tmp_path / "a", executor="ray")
+    with pytest.raises(InputError, match="--scheduler needs --executor dask"):
+        scalability.run_scalability(1, 2, out_dir=tmp_path / "b", scheduler="tcp://x:1")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
