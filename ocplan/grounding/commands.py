@@ -58,10 +58,18 @@ def _params(thr_dens, thr_delta, thr_prob, v_z, n_c, sigma0):
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the scenes and the orders.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Output directory.")
 @click.option("--methods", default="gmm,kde", show_default=True, help="Comma-separated: gmm, kde.")
+@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Local worker processes for the (method, order) runs.")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True,
+              help="local: processes on this machine; dask: a Dask distributed cluster.")
+@click.option("--scheduler", default=None,
+              help="With --executor dask: the scheduler, tcp://HOST:PORT [default: $DASK_SCHEDULER_ADDRESS].")
+@click.option("--resume", is_flag=True, help="Finish an interrupted run in OUT (reuse its finished runs).")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 @click.option("--force", is_flag=True, help="Replace the result files of an earlier run.")
 @_model_options
-def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, no_progress: bool,
+def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, jobs: int,
+                         executor: str, scheduler: str | None, resume: bool, no_progress: bool,
                          force: bool, **params) -> None:
     """The paper's symbol-grounding experiment: online GMM against KDE.
 
@@ -78,7 +86,8 @@ def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str
     with _progress(total, "grounding experiment", not no_progress) as advance:
         estimator, predicate = _params(**params)
         result = run_grounding_experiment(scenarios, sequences, seed, out_dir, chosen, gmm_params=estimator,
-                                          predicate_params=predicate, progress=advance, force=force)
+                                          predicate_params=predicate, progress=advance, force=force,
+                                          executor=executor, jobs=jobs, scheduler=scheduler, resume=resume)
     click.echo(result.summary())
 
 

@@ -170,24 +170,71 @@ def run_grounding_experiment(
     progress: Callable[[int], None] | None = None,
     plot: bool = True,
     force: bool = False,
+    executor: str = "local",
+    jobs: int = 1,
+    scheduler: str | None = None,
+    resume: bool = False,
 ) -> GroundingExperimentResult:
     """Run the online and batch experiments; write the result files into ``out`` when given.
 
     ``progress(n)`` is called with the number of scenario steps just done
     (total = len(methods) * sequences * scenarios, plus one step for the batch part).
+    The (method, order) runs of the online experiment are jobs of ``executor``
+    (``ocplan.experiments.executors``: ``jobs`` local processes, or a Dask
+    cluster at ``scheduler``); the curves do not depend on where they ran,
+    only the time per scenario does.  With ``out``, each finished run is kept
+    in ``out/sequences/`` until the end, and ``resume`` reuses them.
     Result files that exist already are not replaced unless ``force``: the run
     stops before it starts, naming the file.
     """
+    from ocplan.experiments.executors import check_executor
+
     _check_arguments(scenarios, sequences, methods)
+    check_executor(executor, jobs, scheduler)
     settings = _settings(gmm_params, kde_params, predicate_params)
-    out_dir = _prepare_out_dir(out, methods, force)
+    out_dir = _prepare_out_dir(out, methods, force or resume)
+    partial_dir = None if out_dir is None else out_dir / "sequences"
+    if partial_dir is not None and not resume and partial_dir.exists():
+        if not force:
+            raise InputError("holds the runs of an interrupted experiment; use --resume to finish it, "
+                             "or --force to start again", source=str(partial_dir))
+        import shutil
+
+        shutil.rmtree(partial_dir)
+    if partial_dir is not None:
+        _check_resumable(partial_dir, {"scenarios": scenarios, "seed": seed, "settings": settings}, resume)
     scenes, truths = _labelled_scenes(seed, scenarios)
-    curves = _online_experiment(scenes, truths, methods, settings, seed, sequences, progress)
+    curves = _online_experiment(scenes, truths, methods, settings, seed, sequences, progress,
+                                executor, jobs, scheduler, partial_dir)
     confusion, trained = _batch_experiment(scenes, truths, methods, settings, seed)
     if progress:
         progress(1)
     files = _write_results(out_dir, curves, confusion, trained, methods, plot) if out_dir is not None else []
+    if partial_dir is not None:
+        import shutil
+
+        shutil.rmtree(partial_dir, ignore_errors=True)
     return GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, files, settings)
+
+
+def _check_resumable(partial_dir: Path, params: dict[str, Any], resume: bool) -> None:
+    """Kept runs are reused only by a run with the same scenes and settings."""
+    import json
+
+    run_file = partial_dir / "run.json"
+    if resume:
+        try:
+            earlier = json.loads(run_file.read_text())
+        except (OSError, ValueError):
+            raise InputError("nothing to resume: no runs of an interrupted experiment",
+                             source=str(partial_dir)) from None
+        differ = [k for k in params if earlier.get(k) != json.loads(json.dumps(params[k]))]
+        if differ:
+            raise InputError(f"--resume with other {', '.join(differ)} than the interrupted run",
+                             source=str(partial_dir))
+        return
+    partial_dir.mkdir(parents=True, exist_ok=True)
+    run_file.write_text(json.dumps(params) + "\n")
 
 
 def _check_arguments(scenarios: int, sequences: int, methods: Sequence[str]) -> None:
@@ -239,30 +286,86 @@ def _labelled_scenes(seed: int, scenarios: int) -> tuple[list[Scene], list[dict[
     return scenes, truths
 
 
-def _online_experiment(scenes: Sequence[Scene], truths: Sequence[Mapping[tuple[str, str, str], bool]],
-                       methods: Sequence[str], settings: Mapping[str, Any], seed: int, sequences: int,
-                       progress: Callable[[int], None] | None) -> dict[str, MethodCurves]:
-    """Each method sees the scenes in the same ``sequences`` random orders, a fresh grounder per order."""
+@dataclass(frozen=True)
+class SequenceJob:
+    """One method learning from scratch on one order of the scenes: a job of the
+    executor (``ocplan.experiments.executors``); it carries the scenes and the
+    oracle's answers, so a worker needs nothing else."""
+    method: str
+    sequence: int
+    order: tuple[int, ...]
+    settings: Mapping[str, Any]
+    scenes: tuple[Scene, ...]
+    truths: tuple[Mapping[tuple[str, str, str], bool], ...]
+
+
+def run_sequence(job: SequenceJob) -> dict[str, Any]:
+    """Per-scenario performance, instructions, misclassifications and seconds of
+    one sequence, and the component counts of the grounder at its end."""
+    truths = job.truths
 
     def teacher(scene: Scene, predicate: str, a: str, b: str) -> bool:
         return truths[scene.meta["index"]][(predicate, a, b)]
 
+    grounder = _grounder(job.method, job.settings)
+    curves: dict[str, list[float]] = {"performance": [], "instructions": [], "misclassifications": [],
+                                      "seconds": []}
+    for index in job.order:
+        r = grounder.observe(job.scenes[index], teacher, truth=teacher)
+        curves["performance"].append(r.performance_index)
+        curves["instructions"].append(r.instruction_ratio)
+        curves["misclassifications"].append(r.misclassification_ratio)
+        curves["seconds"].append(r.seconds)
+    return {"method": job.method, "sequence": job.sequence, **curves,
+            "components": _component_counts(grounder)}
+
+
+def _online_experiment(scenes: Sequence[Scene], truths: Sequence[Mapping[tuple[str, str, str], bool]],
+                       methods: Sequence[str], settings: Mapping[str, Any], seed: int, sequences: int,
+                       progress: Callable[[int], None] | None, executor: str = "local", jobs: int = 1,
+                       scheduler: str | None = None, partial_dir: Path | None = None) -> dict[str, MethodCurves]:
+    """Each method sees the scenes in the same ``sequences`` random orders, a
+    fresh grounder per order; the (method, order) runs are independent jobs.
+    With ``partial_dir``, each finished run is saved there and a run found there
+    is not repeated (``--resume``)."""
+    import json
+
+    from ocplan.experiments.executors import Crashed, run_all
+
     scenarios = len(scenes)
-    orders = [np.random.default_rng([seed, 1, k]).permutation(scenarios) for k in range(sequences)]
+    orders = [tuple(int(i) for i in np.random.default_rng([seed, 1, k]).permutation(scenarios))
+              for k in range(sequences)]
+    results: dict[tuple[str, int], dict[str, Any]] = {}
+    if partial_dir is not None:
+        partial_dir.mkdir(parents=True, exist_ok=True)
+        for path in sorted(partial_dir.glob("*-*.json")):
+            try:
+                r = json.loads(path.read_text())
+                results[(r["method"], int(r["sequence"]))] = r
+            except (OSError, ValueError, KeyError, TypeError):
+                continue  # a file cut by the interruption: that run is done again
+        for key in results:
+            if progress and key[0] in methods and key[1] < sequences:
+                progress(scenarios)
+    todo = [SequenceJob(m, k, orders[k], settings, tuple(scenes), tuple(truths))
+            for m in methods for k in range(sequences) if (m, k) not in results]
+
+    def record(job: SequenceJob, result) -> None:
+        if isinstance(result, Crashed):
+            raise InputError(f"the {job.method} run on order {job.sequence} crashed its worker: {result.error}")
+        results[(job.method, job.sequence)] = result
+        if partial_dir is not None:
+            (partial_dir / f"{job.method}-{job.sequence}.json").write_text(json.dumps(result))
+        if progress:
+            progress(scenarios)
+
+    run_all(run_sequence, todo, record, executor=executor, workers=jobs, scheduler=scheduler)
     curves: dict[str, MethodCurves] = {}
     for method in methods:
-        shape = (sequences, scenarios)
-        perf, instr, mis, secs = (np.zeros(shape) for _ in range(4))
-        grounder = None
-        for k, order in enumerate(orders):
-            grounder = _grounder(method, settings)
-            for t, index in enumerate(order):
-                r = grounder.observe(scenes[index], teacher, truth=teacher)
-                perf[k, t], instr[k, t] = r.performance_index, r.instruction_ratio
-                mis[k, t], secs[k, t] = r.misclassification_ratio, r.seconds
-                if progress:
-                    progress(1)
-        curves[method] = MethodCurves(perf, instr, mis, secs, _component_counts(grounder))
+        runs = [results[(method, k)] for k in range(sequences)]
+        arrays = [np.array([r[name] for r in runs], dtype=float)
+                  for name in ("performance", "instructions", "misclassifications", "seconds")]
+        curves[method] = MethodCurves(*arrays, dict(runs[-1]["components"]))
     return curves
 
 

@@ -93,3 +93,54 @@ def test_train_grounding_refuses_an_existing_models_file(tmp_path):
     with pytest.raises(InputError, match="not overwritten"):
         train_grounding("paper", scenes=1, out=path)
     assert path.read_text() == "precious"
+
+
+def _curve_rows(path):
+    with open(path, newline="") as f:
+        return [{k: v for k, v in r.items() if not k.startswith("time")} for r in csv.DictReader(f)]
+
+
+def test_jobs_executors_and_resume_do_not_change_the_curves(reduced, tmp_path):
+    out, _, _ = reduced
+    expected = _curve_rows(out / "curves.csv")
+    run_grounding_experiment(30, 2, 1, tmp_path / "pool", jobs=2, plot=False)
+    assert _curve_rows(tmp_path / "pool" / "curves.csv") == expected
+    assert not (tmp_path / "pool" / "sequences").exists()
+    # an interrupted run: one finished (method, order) run kept, the rest to do
+    from ocplan.grounding import experiment
+
+    done = []
+    original = experiment.run_sequence
+
+    def interrupted(job):
+        if done:
+            raise KeyboardInterrupt
+        done.append(job)
+        return original(job)
+
+    experiment.run_sequence = interrupted
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_grounding_experiment(30, 2, 1, tmp_path / "cut", plot=False)
+    finally:
+        experiment.run_sequence = original
+    kept = sorted(p.name for p in (tmp_path / "cut" / "sequences").glob("*-*.json"))
+    assert kept == ["gmm-0.json"]
+    with pytest.raises(InputError, match="--resume"):
+        run_grounding_experiment(30, 2, 1, tmp_path / "cut", plot=False)
+    with pytest.raises(InputError, match="other seed"):
+        run_grounding_experiment(30, 2, 2, tmp_path / "cut", plot=False, resume=True)
+    steps = []
+    run_grounding_experiment(30, 2, 1, tmp_path / "cut", plot=False, resume=True, progress=steps.append)
+    assert _curve_rows(tmp_path / "cut" / "curves.csv") == expected
+    assert sum(steps) == 4 * 30 + 1  # the kept run counts as done
+
+
+def test_dask_gives_the_same_curves(reduced, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out, _, _ = reduced
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        run_grounding_experiment(30, 2, 1, tmp_path, plot=False, executor="dask",
+                                 scheduler=cluster.scheduler_address)
+    assert _curve_rows(tmp_path / "curves.csv") == _curve_rows(out / "curves.csv")
