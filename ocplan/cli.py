@@ -32,6 +32,8 @@ _LAZY_EXPERIMENT = {
                     "The stacking scalability experiment: oc against hybrid."),
     "grounding": ("ocplan.grounding.commands:experiment_grounding",
                   "The symbol-grounding experiment: online GMM against KDE."),
+    "report": ("ocplan.experiments.report:report_command",
+               "The paper's claims against the experiments' outputs, as a markdown document."),
 }
 
 

@@ -209,12 +209,15 @@ def run_grounding_experiment(
     confusion, trained = _batch_experiment(scenes, truths, methods, settings, seed)
     if progress:
         progress(1)
-    files = _write_results(out_dir, curves, confusion, trained, methods, plot) if out_dir is not None else []
+    result = GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, [], settings)
+    if out_dir is not None:
+        result.files = _write_results(out_dir, curves, confusion, trained, methods, plot)
+        result.files.append(_write_summary(out_dir / "summary.json", result))
     if partial_dir is not None:
         import shutil
 
         shutil.rmtree(partial_dir, ignore_errors=True)
-    return GroundingExperimentResult(scenarios, sequences, seed, curves, confusion, files, settings)
+    return result
 
 
 def _check_resumable(partial_dir: Path, params: dict[str, Any], resume: bool) -> None:
@@ -265,7 +268,7 @@ def _prepare_out_dir(out: str | Path | None, methods: Sequence[str], force: bool
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError("--out exists and is not a directory", source=str(out_dir))
     if not force:
-        names = ["curves.csv", "curves.png", "confusion.csv", "confusion.md"]
+        names = ["curves.csv", "curves.png", "confusion.csv", "confusion.md", "summary.json"]
         names += [f"models-{m}.json" for m in methods]
         for name in names:
             if (out_dir / name).exists():
@@ -484,6 +487,29 @@ def _plot_curves(path: Path, curves: Mapping[str, MethodCurves]) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    return path
+
+
+def _write_summary(path: Path, result: GroundingExperimentResult) -> Path:
+    """summary.json: the run's parameters and settings, per method the means of
+    the first and the last 10 scenarios, and the batch performance (what
+    ``ocplan experiment report`` reads)."""
+    import json
+
+    methods = {}
+    for method, c in result.curves.items():
+        k = min(10, c.performance.shape[1])
+        first = {"performance": float(np.mean(c.performance[:, :k])),
+                 "instructions": float(np.mean(c.instructions[:, :k])),
+                 # scenario 1 has no inference to misclassify: scenarios 2-11, as the README reads them
+                 "misclassifications": float(np.mean(c.misclassifications[:, 1:k + 1]))}
+        methods[method] = {"last10": result.final(method), "first10": first, "components": c.components}
+    batch = {f"{pred}/{method}": {"true": c.performance_true, "false": c.performance_false,
+                                  "counts": [c.tp, c.fn, c.ut, c.fp, c.tn, c.uf]}
+             for (pred, method), c in sorted(result.confusion.items())}
+    data = {"scenarios": result.scenarios, "sequences": result.sequences, "seed": result.seed,
+            "settings": result.settings, "methods": methods, "batch": batch}
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
     return path
 
 

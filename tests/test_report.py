@@ -1,0 +1,96 @@
+"""``ocplan experiment report``: verdicts by their stated rules, from experiment outputs."""
+import json
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from ocplan.errors import InputError
+from ocplan.experiments.report import NOT_REPRODUCED, PARTLY, REPRODUCED, build_report, report_command
+
+
+def _scalability(folder, median, p, oc_lower=8, n=10):
+    folder.mkdir()
+    enc = {"instances": n, "solved": n, "valid": n, "optimal": n, "operators": 100, "median_plan_length": 12,
+           "median_expanded": 50, "median_total_s": 1.0, "mean_total_s": 1.2}
+    ratio = {"n": n, "median": median, "q1": median * 0.8, "q3": median * 1.2, "min": 0.1, "max": 3.0,
+             "oc_lower": oc_lower, "hybrid_lower": n - oc_lower}
+    if p is not None:
+        ratio["wilcoxon_p"] = p
+    summary = {"instances": n, "blocks": 4, "seed": 0, "config": "optimal", "time_limit": 60, "wall_s": 9.0,
+               "encodings": {"oc": enc, "hybrid": enc},
+               "paired": {"instances": n, "oc_shorter_plan": 0, "hybrid_shorter_plan": 0,
+                          "time": ratio, "expanded": ratio}}
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return folder
+
+
+def _grounding(folder, gmm_perf=0.96, kde_perf=0.82, n_c=0.005):
+    folder.mkdir()
+    def method(perf, first_t, last_t):
+        return {"last10": {"performance": perf, "instructions": 0.05, "misclassifications": 0.01,
+                           "time_first_s": first_t, "time_last_s": last_t},
+                "first10": {"performance": 0.5, "instructions": 0.7, "misclassifications": 0.03}}
+    batch = {f"{p}/{m}": {"true": t, "false": f} for p in ("on", "under")
+             for m, t, f in (("gmm", 0.8, 0.95), ("kde", 0.5, 0.6))}
+    summary = {"scenarios": 150, "sequences": 10, "seed": 0,
+               "settings": {"predicate_params": {"n_c": n_c}, "gmm_params": {"sigma0": 0.05}},
+               "methods": {"gmm": method(gmm_perf, 0.02, 0.01), "kde": method(kde_perf, 0.003, 0.03)},
+               "batch": batch}
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return folder
+
+
+def _verdicts(text):
+    rows = [line.split(" | ") for line in text.splitlines() if line.startswith("| ") and " | " in line]
+    return {r[0][2:]: r[-1].rstrip(" |") for r in rows if len(r) == 5 and r[0] != "| claim"}
+
+
+@pytest.mark.parametrize("median,p,verdict", [(0.5, 0.001, REPRODUCED), (0.5, 0.3, PARTLY),
+                                              (2.0, 0.001, NOT_REPRODUCED), (0.9, None, PARTLY)])
+def test_scales_better_follows_the_stated_rule(tmp_path, median, p, verdict):
+    text = build_report([_scalability(tmp_path / "s", median, p)], replay_sample_size=0, base=tmp_path)
+    (claim,) = [v for k, v in _verdicts(text).items() if k.startswith("The object-centered encoding")]
+    assert claim == verdict
+    assert "![paired times](s/paired.png)" in text
+
+
+def test_grounding_claims_and_the_sensitivity_table(tmp_path):
+    main = _grounding(tmp_path / "g")
+    sweep = [_grounding(tmp_path / f"nc{i}", gmm_perf=perf, n_c=nc)
+             for i, (perf, nc) in enumerate(((0.9, 0.001), (0.7, 0.05)))]
+    text = build_report(grounding=main, sensitivity=sweep, base=tmp_path)
+    verdicts = _verdicts(text)
+    assert verdicts["The GMM's performance index is higher than KDE's (about 0.95 against 0.80)"] == REPRODUCED
+    assert verdicts["In the batch test the GMM beats KDE on on, not on, under and not under"] == REPRODUCED
+    sensitivity = [v for k, v in verdicts.items() if k.startswith("The GMM's advantage")]
+    assert sensitivity == [PARTLY]  # ahead at n_c 0.001, behind at 0.05
+    assert "| 0.05 | 0.05 | 150 x 10 | 0.700 | 0.820 | -0.120 |" in text
+
+
+def test_inputs_that_are_not_experiment_outputs_are_refused(tmp_path):
+    with pytest.raises(InputError, match="summary.json"):
+        build_report([tmp_path])
+    with pytest.raises(InputError, match="nothing to report"):
+        build_report()
+    mine = tmp_path / "results.md"
+    mine.write_text("my notes\n")
+    run = subprocess.run([sys.executable, "-m", "ocplan", "experiment", "report", "--no-paper", "--grounding",
+                          str(_grounding(tmp_path / "g")), "--out", str(mine)], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 2 and "not overwritten" in run.stderr and "Traceback" not in run.stderr
+    assert mine.read_text() == "my notes\n"
+    run = CliRunner().invoke(report_command, ["--no-paper", "--grounding", str(tmp_path / "g"),
+                                              "--out", str(tmp_path / "new.md")])
+    assert run.exit_code == 0 and (tmp_path / "new.md").read_text().startswith("# The paper's claims")
+
+
+@pytest.mark.physics
+def test_the_paper_example_is_solved_and_replayed(tmp_path):
+    from ocplan.library import shipped_domains_dir
+
+    text = build_report(paper_root=shipped_domains_dir(), base=tmp_path)
+    verdicts = _verdicts(text)
+    assert verdicts["The example task takes 16 steps in both encodings, the shortest possible sequence"] == REPRODUCED
+    assert verdicts["The example plans are geometrically and force consistent"] == REPRODUCED
