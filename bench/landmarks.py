@@ -11,10 +11,11 @@ its plan with the symbolic validator (``ocplan.validate.symbolic``); a Fast
 Downward plan is checked with the same validator.  Pin the process to one
 core:
 
-    taskset -c 1 /tmp/ov/bin/python bench/landmarks.py --set ipc --out bench/results/landmarks-ipc.csv
-    taskset -c 1 /tmp/ov/bin/python bench/landmarks.py --set sat --out bench/results/landmarks-sat.csv
-    /tmp/ov/bin/python bench/landmarks.py --summary bench/results/landmarks-ipc.csv \
-        bench/results/landmarks-sat.csv          # the markdown tables
+    taskset -c 1 /tmp/ov/bin/python bench/landmarks.py --set ipc --time-limit 10 --out bench/results/landmarks/ipc.csv
+    taskset -c 1 /tmp/ov/bin/python bench/landmarks.py --set sat --configs lama --out bench/results/landmarks/sat-lama.csv
+    /tmp/ov/bin/python bench/landmarks.py --summary bench/results/landmarks/ipc.csv
+    /tmp/ov/bin/python bench/landmarks.py --summary bench/results/landmarks/sat-*.csv \
+        bench/results/sat/results.csv --configs hff,lama,lama-first,ocplan-before
 
 ``--configs`` picks among hff, lmcount, lama, lama-first (Fast Downward).
 """
@@ -143,40 +144,47 @@ def _measured(argv: list[str], hard: float, cwd: str | None = None):
 
 # --------------------------------------------------------------------------- summary
 
-def summary(paths: list[Path]) -> str:
-    lines = []
+def summary(paths: list[Path], only: set[str] | None = None) -> str:
+    """One table over the rows of all ``paths`` (this script's CSVs, or
+    bench/run_sat.py's, whose ``expansions`` column is read as ``expanded``),
+    restricted to the configs in ``only``."""
+    rows = []
     for path in paths:
         with open(path) as f:
-            rows = list(csv.DictReader(f))
-        configs = list(dict.fromkeys(r["config"] for r in rows))
-        keys = list(dict.fromkeys((r["domain"], r["problem"]) for r in rows))
-        by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
-        ok = {c: {k for k in keys if _solved(by.get((c, *k)))} for c in configs}
-        both = set.intersection(*ok.values()) if ok else set()
-        lines += [f"### {path.name} ({len(keys)} problems)", "",
-                  "| config | solved | invalid | median wall s (all solved) | "
-                  f"median wall s (the {len(both)} solved by all) | sum of cost (those) | "
-                  "median expanded (those) |", "| --- | --- | --- | --- | --- | --- | --- |"]
-        for c in configs:
-            mine = [by[(c, *k)] for k in keys if (c, *k) in by]
-            solved = [r for r in mine if _solved(r)]
-            common = [by[(c, *k)] for k in sorted(both)]
-            invalid = sum(1 for r in mine if r.get("valid") == "no")
-            exp = [int(r["expanded"]) for r in common if r.get("expanded")]
-            lines.append(f"| {c} | {len(solved)} | {invalid} | "
-                         f"{_median([float(r['wall_s']) for r in solved])} | "
-                         f"{_median([float(r['wall_s']) for r in common])} | "
-                         f"{sum(float(r['cost']) for r in common):.0f} | "
-                         f"{statistics.median(exp) if exp else '-'} |")
-        lines.append("")
-        domains = list(dict.fromkeys(k[0] for k in keys))
-        lines += ["| domain | " + " | ".join(configs) + " |",
-                  "| --- | " + " | ".join("---" for _ in configs) + " |"]
-        for d in domains:
-            n = sum(1 for k in keys if k[0] == d)
-            lines.append(f"| {d} ({n}) | " + " | ".join(
-                str(sum(1 for k in ok[c] if k[0] == d)) for c in configs) + " |")
-        lines.append("")
+            for r in csv.DictReader(f):
+                r.setdefault("expanded", r.get("expansions", ""))
+                if only is None or r["config"] in only:
+                    rows.append(r)
+    lines = []
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    keys = list(dict.fromkeys((r["domain"], r["problem"]) for r in rows))
+    by = {(r["config"], r["domain"], r["problem"]): r for r in rows}
+    ok = {c: {k for k in keys if _solved(by.get((c, *k)))} for c in configs}
+    both = set.intersection(*ok.values()) if ok else set()
+    lines += [f"{len(keys)} problems: " + ", ".join(p.name for p in paths), "",
+              "| config | solved | invalid | median wall s (all solved) | "
+              f"median wall s (the {len(both)} solved by all) | sum of cost (those) | "
+              "median expanded (those) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for c in configs:
+        mine = [by[(c, *k)] for k in keys if (c, *k) in by]
+        solved = [r for r in mine if _solved(r)]
+        common = [by[(c, *k)] for k in sorted(both)]
+        invalid = sum(1 for r in mine if r.get("valid") == "no")
+        exp = [int(r["expanded"]) for r in common if r.get("expanded")]
+        lines.append(f"| {c} | {len(solved)} | {invalid} | "
+                     f"{_median([float(r['wall_s']) for r in solved])} | "
+                     f"{_median([float(r['wall_s']) for r in common])} | "
+                     f"{sum(float(r['cost']) for r in common):.0f} | "
+                     f"{statistics.median(exp) if exp else '-'} |")
+    lines.append("")
+    domains = list(dict.fromkeys(k[0] for k in keys))
+    lines += ["| domain | " + " | ".join(configs) + " |",
+              "| --- | " + " | ".join("---" for _ in configs) + " |"]
+    for d in domains:
+        n = sum(1 for k in keys if k[0] == d)
+        lines.append(f"| {d} ({n}) | " + " | ".join(
+            str(sum(1 for k in ok[c] if k[0] == d)) for c in configs) + " |")
+    lines.append("")
     return "\n".join(lines)
 
 
@@ -201,10 +209,12 @@ def main() -> None:
     ap.add_argument("--domains", default=None, help="comma-separated domain names")
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--out", type=Path, default=None)
-    ap.add_argument("--summary", type=Path, nargs="*", default=None)
+    ap.add_argument("--summary", type=Path, nargs="*", default=None,
+                    help="print one table over these CSVs (with --configs: only those)")
     args = ap.parse_args()
     if args.summary is not None:
-        print(summary(args.summary))
+        only = set(args.configs.split(",")) if "--configs" in sys.argv else None
+        print(summary(args.summary, only))
         return
     sys.path.insert(0, str(REPO))
     configs = args.configs.split(",")
