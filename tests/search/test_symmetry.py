@@ -1,6 +1,7 @@
 """Structural symmetry detection and orbit A* (ocplan.search.symmetry, .orbit)."""
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -138,15 +139,26 @@ def assert_valid(dom, prob, task, r):
     assert validate_symbolic(dom, prob, list(r.plan.steps)).valid
 
 
-@pytest.mark.parametrize("path,reinstantiated", [
-    ("gripper/p01.pddl", False), ("logistics00/p01.pddl", True), ("depot/p01.pddl", True),
-    ("storage/p02.pddl", False), ("blocks/p01.pddl", None), ("zenotravel/p02.pddl", False),
+@pytest.mark.parametrize("path,growth,reinstantiated", [
+    # logistics and depot: closing them under the whole group adds 67 % and 270 %
+    # operators, so the subgroup that keeps the written task is used, unless a
+    # closure of any size is allowed
+    ("gripper/p01.pddl", None, False), ("logistics00/p01.pddl", None, False), ("depot/p01.pddl", None, False),
+    ("logistics00/p01.pddl", math.inf, True), ("depot/p01.pddl", math.inf, True),
+    ("storage/p02.pddl", None, False), ("blocks/p01.pddl", None, None), ("zenotravel/p02.pddl", None, False),
 ])
 @pytest.mark.parametrize("heuristic", ["blind", "lmcut"])
-def test_orbit_astar_is_optimal_and_its_plans_valid(path, reinstantiated, heuristic):
+def test_orbit_astar_is_optimal_and_its_plans_valid(path, growth, reinstantiated, heuristic, monkeypatch):
+    from ocplan.search import symmetry
+
+    if growth is not None:
+        monkeypatch.setattr(symmetry, "MAX_CLOSURE_GROWTH", growth)
     dom, prob = problem(path)
     task, r = orbit_solve(dom, prob, heuristic)
     assert task.symmetry_info.get("symmetry_reinstantiated") is reinstantiated
+    if reinstantiated is False and "symmetry_closure_operators" in task.symmetry_info:
+        assert len(task.operators) == len(instantiate(dom, prob).operators)
+        assert 1 < task.symmetry.size < 144
     assert r.status is Status.SOLVED_OPTIMALLY
     assert r.plan.cost == optimal_cost(dom, prob)
     assert_valid(dom, prob, task, r)
