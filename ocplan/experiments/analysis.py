@@ -148,6 +148,23 @@ def summary_markdown(summary: dict[str, Any], rows, title: str, configuration: s
     return "\n".join(lines) + "\n"
 
 
+def summary_table(summary: dict[str, Any]) -> str:
+    """The terminal's final table: one line per encoding, then the paired ratios."""
+    lines = [f"{'encoding':9} {'solved':>9} {'valid':>6} {'optimal':>8} {'median len':>10} "
+             f"{'median s':>9} {'mean s':>8} {'median expanded':>16}"]
+    for enc, s in summary["encodings"].items():
+        lines.append(f"{enc:9} {s['solved']:>4}/{s['instances']:<4} {s['valid']:>6} {s['optimal']:>8} "
+                     f"{s['median_plan_length']:>10} {s['median_total_s']:>9} {s['mean_total_s']:>8} "
+                     f"{s['median_expanded']:>16}")
+    if "paired" in summary:
+        p = summary["paired"]
+        for name, r in (("time", p["time"]), ("expanded", p["expanded"])):
+            test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
+            lines.append(f"oc/hybrid {name}: median {r['median']} (quartiles {r['q1']}-{r['q3']}), "
+                         f"oc lower on {r['oc_lower']}/{r['n']}{test}")
+    return "\n".join(lines)
+
+
 def _pyplot():
     import matplotlib
 
@@ -216,4 +233,4 @@ def plot_paired(rows: Iterable[dict[str, Any]], path: Path, title: str = "") -> 
 
 
 __all__ = ["paired_ratio", "paired_rows", "per_length", "plot_paired", "plot_time_vs_length", "summarize",
-           "summary_markdown"]
+           "summary_markdown", "summary_table"]

@@ -37,7 +37,8 @@ import click
 
 from ocplan import generate
 from ocplan.errors import InputError
-from ocplan.experiments.analysis import plot_paired, plot_time_vs_length, summarize, summary_markdown
+from ocplan.experiments.analysis import (plot_paired, plot_time_vs_length, summarize, summary_markdown,
+                                         summary_table)
 from ocplan.experiments.executors import EXECUTORS, Crashed, check_executor, run_all
 
 COLUMNS = ("instance", "encoding", "config", "plan_length", "optimal", "instantiate_s", "search_s",
@@ -317,23 +318,6 @@ def run_scalability(instances: int = 500, blocks: int = 4, seed: int = 0, out_di
 
 
 # ----------------------------------------------------------------------------- command
-
-def summary_table(summary: dict[str, Any]) -> str:
-    """The terminal's final table: one line per encoding, then the paired ratios."""
-    lines = [f"{'encoding':9} {'solved':>9} {'valid':>6} {'optimal':>8} {'median len':>10} "
-             f"{'median s':>9} {'mean s':>8} {'median expanded':>16}"]
-    for enc, s in summary["encodings"].items():
-        lines.append(f"{enc:9} {s['solved']:>4}/{s['instances']:<4} {s['valid']:>6} {s['optimal']:>8} "
-                     f"{s['median_plan_length']:>10} {s['median_total_s']:>9} {s['mean_total_s']:>8} "
-                     f"{s['median_expanded']:>16}")
-    if "paired" in summary:
-        p = summary["paired"]
-        for name, r in (("time", p["time"]), ("expanded", p["expanded"])):
-            test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
-            lines.append(f"oc/hybrid {name}: median {r['median']} (quartiles {r['q1']}-{r['q3']}), "
-                         f"oc lower on {r['oc_lower']}/{r['n']}{test}")
-    return "\n".join(lines)
-
 
 @click.command("scalability")
 @click.option("--instances", type=int, default=500, show_default=True, help="Number of random instances.")
