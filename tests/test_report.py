@@ -94,3 +94,22 @@ def test_the_paper_example_is_solved_and_replayed(tmp_path):
     verdicts = _verdicts(text)
     assert verdicts["The example task takes 16 steps in both encodings, the shortest possible sequence"] == REPRODUCED
     assert verdicts["The example plans are geometrically and force consistent"] == REPRODUCED
+
+
+@pytest.mark.physics
+def test_plans_are_replayed_from_the_run_or_solved_again(tmp_path):
+    import io
+    import shutil
+
+    from ocplan.experiments import scalability
+    from ocplan.experiments.report import replay_sample
+
+    scalability.run_scalability(2, 2, seed=1, out_dir=tmp_path / "run", jobs=1, plot=False,
+                                progress_stream=io.StringIO())
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert replay_sample(tmp_path / "run", 2, summary) == (2, 2)
+    copy = tmp_path / "figures-only"
+    copy.mkdir()
+    for name in ("summary.json", "results.csv"):
+        shutil.copy(tmp_path / "run" / name, copy / name)
+    assert replay_sample(copy, 3, summary) == (3, 3)

@@ -87,13 +87,40 @@ def paper_example(root: Path) -> tuple[list[Claim], list[str]]:
 
 # --------------------------------------------------------------------------- scalability
 
-def replay_sample(folder: Path, sample: int, seed: int = 0) -> tuple[int, int]:
-    """Replay ``sample`` plans of a scalability run in PyBullet: (valid, replayed)."""
+def replay_sample(folder: Path, sample: int, summary: dict[str, Any], seed: int = 0) -> tuple[int, int]:
+    """Replay ``sample`` plans of a scalability run in PyBullet: (valid, replayed).
+
+    The run's own plans when its folder still holds them (``plans/``); else
+    (a copy with the figures only) the sampled instances are generated again
+    from their seeds and solved with the run's configuration, which gives the
+    same plans (the search is deterministic)."""
     from ocplan.validate.command import run_validate
 
     plans = sorted((folder / "plans").glob("*/*.plan"))
-    chosen = random.Random(seed).sample(plans, min(sample, len(plans)))
-    valid = sum(run_validate(str(plan), physics=True).valid for plan in chosen)
+    if plans:
+        chosen = random.Random(seed).sample(plans, min(sample, len(plans)))
+        return sum(run_validate(str(plan), physics=True).valid for plan in chosen), len(chosen)
+    import csv
+    import tempfile
+
+    from ocplan import generate
+    from ocplan.api import solve
+    from ocplan.experiments.scalability import config_spec
+    from ocplan.validate import validate_solution
+
+    search, heuristic = config_spec(summary["config"])
+
+    with (folder / "results.csv").open(newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["plan_length"]]
+    chosen = random.Random(seed).sample(rows, min(sample, len(rows)))
+    valid = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for row in chosen:
+            inst = generate.generate_stacking(int(summary["blocks"]), int(row["seed"]), row["encoding"], Path(tmp),
+                                              "observer", force=True)
+            result = solve(inst.problem_files[row["encoding"]], search=search, heuristic=heuristic,
+                           optimal=summary["config"] == "optimal")
+            valid += bool(result.plan) and validate_solution(result, physics=True).valid
     return valid, len(chosen)
 
 
@@ -139,7 +166,7 @@ def scalability_section(folder: Path, sample: int, base: Path) -> tuple[list[Cla
                   f"![paired times]({_rel(folder / 'paired.png', base)})", ""]
     all_valid = all(enc[n]["valid"] == enc[n]["solved"] for n in ("oc", "hybrid"))
     if sample:
-        valid, replayed = replay_sample(folder, sample)
+        valid, replayed = replay_sample(folder, sample, s)
         claims.append(Claim(f"All generated plans are geometrically and force consistent ({label})",
                             "Experiments: geometric and force consistency", f"symbolic: {'all' if all_valid else 'NOT all'} plans valid; PyBullet "
                                         f"replay of {replayed} sampled plans: {valid} valid",
