@@ -27,7 +27,11 @@ whole relaxed task again each round: the first hmax exploration records a
 derivation of every reachable fact (``sup``), and a round only revisits the
 facts whose derivation passes through the zone, re-deriving those that have
 another way (delete and re-derive; exact, and faster than a fresh forward
-exploration per round except where most facts lie behind the zone).
+exploration per round except where most facts lie behind the zone).  Marking
+follows per-state dependents lists (``deps[q]``: the facts whose derivation's
+operator has precondition q), so it touches only the marked facts; whether an
+operator applies in R is checked on its preconditions when a re-derivation
+needs it, not counted for every operator next to a marked fact.
 hmax is computed in full once per state (a bucket queue); after each cut it
 is updated incrementally from the cut's effects: values only drop, and an
 operator is re-examined only when its precondition choice drops.  Among
@@ -53,10 +57,6 @@ from ocplan.search.heuristics.base import INF, Heuristic, make_decoder
 from ocplan.task.strips import GroundTask
 
 BUCKET_LIMIT = 1 << 16  # largest bucket array for the first hmax exploration
-# ``blocked[o]`` in a round: preconditions outside R in the low bits, plus
-# ZONE_BLOCK per effect in the goal zone.
-ZONE_BLOCK = 1 << 24
-PRE_MASK = ZONE_BLOCK - 1
 
 
 def relaxed_operators(task: GroundTask) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]],
@@ -149,7 +149,10 @@ def _lmcut_function(task: GroundTask, check_round=None):
               pre_of=tuple(tuple(x) for x in pre_of), add_of=tuple(tuple(x) for x in add_of),
               adds=tuple(adds), base_costs=costs, shift=shift, fmask=(1 << shift) - 1,
               heappush=heappush, heappop=heappop, bk=buckets, use_buckets=use_buckets,
-              pre=tuple(pre), check_round=check_round, chain=chain):
+              pre=tuple(pre), check_round=check_round, chain=chain, n_all=n_all,
+              empty_f=range(n_all),
+              pre_rest=tuple(tuple((o, tuple(q for q in pre[o] if q != f)) for o in ops)
+                             for f, ops in enumerate(pre_of))):
         facts = decode(state)
         facts.append(fact_i)  # the largest id: the list stays sorted
         cost = base_costs[:]
@@ -205,6 +208,13 @@ def _lmcut_function(task: GroundTask, check_round=None):
                                 heappush(heap, (oc << shift) | a)
         if dist[fact_g] == INF:
             return INF
+        # deps[q]: the facts whose support has precondition q
+        deps = [[] for _ in empty_f]
+        for a in range(n_all):
+            o = sup[a]
+            if o >= 0:
+                for q in pre[o]:
+                    deps[q].append(a)
         dist0 = dist[:]  # for tie-breaking: how far a value has dropped
         h = 0
         while dist[fact_g]:
@@ -224,39 +234,51 @@ def _lmcut_function(task: GroundTask, check_round=None):
             # (an operator applies once all its preconditions are in R), found
             # by delete-and-rederive against the full relaxed reachability:
             # facts whose support (``sup``) derivation uses a zone fact are
-            # marked (status 2), then those with another derivation are
-            # re-derived.  ``blocked[o]`` counts o's preconditions in the
-            # zone or marked; o applies in R when it is 0 and pcf[o] >= 0.
-            blocked = zero_ops[:]
+            # marked (status 2) along ``deps``, then those with another
+            # derivation are re-derived.  An operator applies in R when
+            # pcf[o] >= 0, it has no effect in the zone (``enters``) and no
+            # precondition is in the zone or marked.
+            enters = zero_ops[:]
             marked = []
             for z in zone:
                 for o in add_of[z]:  # enters the zone: in R it adds nothing
-                    blocked[o] += ZONE_BLOCK
-                    for a in adds[o]:
-                        if sup[a] == o and not status[a]:
-                            status[a] = 2
-                            marked.append(a)
+                    if not enters[o]:
+                        enters[o] = 1
+                        for a in adds[o]:
+                            if sup[a] == o and not status[a]:
+                                status[a] = 2
+                                marked.append(a)
             for b in chain(zone, marked):  # marked grows while it is walked
-                for o in pre_of[b]:
-                    blocked[o] += 1
-                    for a in adds[o]:
-                        if sup[a] == o and not status[a]:
-                            status[a] = 2
-                            marked.append(a)
+                for a in deps[b]:
+                    if not status[a]:
+                        status[a] = 2
+                        marked.append(a)
             stack = []
             for b in marked:
                 if status[b] == 2:
                     for o in add_of[b]:
-                        if not blocked[o] and pcf[o] >= 0:
-                            status[b] = 0
-                            stack.append(b)
-                            break
+                        if pcf[o] >= 0 and not enters[o]:
+                            for q in pre[o]:
+                                if status[q]:
+                                    break
+                            else:
+                                status[b] = 0
+                                stack.append(b)
+                                break
             while stack:
                 b = stack.pop()
                 for o in pre_of[b]:
-                    k = blocked[o] - 1
-                    blocked[o] = k
-                    if not k and pcf[o] >= 0:
+                    for a in adds[o]:
+                        if status[a] == 2:
+                            break
+                    else:
+                        continue  # nothing of o's to re-derive
+                    if pcf[o] < 0 or enters[o]:
+                        continue
+                    for q in pre[o]:
+                        if status[q]:
+                            break
+                    else:
                         for a in adds[o]:
                             if status[a] == 2:
                                 status[a] = 0
@@ -266,9 +288,13 @@ def _lmcut_function(task: GroundTask, check_round=None):
             cut = []
             for z in zone:
                 for o in add_of[z]:
-                    if not blocked[o] & PRE_MASK and pcf[o] >= 0:
-                        blocked[o] = 1  # once
-                        cut.append(o)
+                    if enters[o] == 1 and pcf[o] >= 0:
+                        enters[o] = 2  # once
+                        for q in pre[o]:
+                            if status[q]:
+                                break
+                        else:
+                            cut.append(o)
             # 4. The cut's cost; the zero-cost goal operator never is in a cut
             # (its choice is in the zone), so m > 0 and every round makes at
             # least one more operator free: at most n_ops rounds.
@@ -297,11 +323,11 @@ def _lmcut_function(task: GroundTask, check_round=None):
                 c = key >> shift
                 if c > dist[f]:
                     continue
-                for o in pre_of[f]:
+                for o, others in pre_rest[f]:
                     if pcf[o] != f:
                         continue  # its maximum is elsewhere: unchanged
                     best, choice = c, f
-                    for q in pre[o]:
+                    for q in others:  # f itself would change nothing
                         dq = dist[q]
                         if dq > best or (dq == best and dist0[q] < dist0[choice]):
                             best, choice = dq, q
