@@ -6,6 +6,16 @@ from seeded random walks.
     /work/venv/bin/python bench/lmcut.py [--problems visitall-opt11-strips/p03,...]
         [--no-pyperplan] [--no-fd] [--walks 30] [--out table.md]
 
+With ``--astar`` it instead runs A* + LM-cut of ocplan (``python -m ocplan
+solve --search astar --heuristic lmcut --json``; ``--ocplan-path DIR`` puts an
+other checkout first on PYTHONPATH, e.g. an old commit from ``git archive``)
+and Fast Downward (``astar(lmcut())``) on each problem and prints evaluated
+states, search seconds and evaluations per second of both (ocplan's JSON
+statistics ``evaluated`` and ``search_s``; FD's "Evaluated N state(s)" and
+"Search time"), and the costs found:
+
+    taskset -c 1 python bench/lmcut.py --astar --limit 20 --problems gripper/p03,...
+
 pyperplan's LM-cut iterates over sets, so its value varies with PYTHONHASHSEED
 (satellite p05: 22-25); run it with several seeds to see the range.
 """
@@ -95,6 +105,70 @@ def fd_value(name: str, timeout: float = 10.0) -> str:
     return m.group(1) if m else "?"
 
 
+def ocplan_astar(name: str, limit: float, path: str | None) -> dict:
+    import json
+    import os
+
+    dom, prob = files(name)
+    env = dict(os.environ)
+    if path:
+        env["PYTHONPATH"] = path + os.pathsep + env.get("PYTHONPATH", "")
+    cmd = [str(PYTHON), "-m", "ocplan", "solve", str(prob), "--domain", str(dom), "--search",
+           "astar", "--heuristic", "lmcut", "--json", "--quiet", "--time-limit", f"{limit:g}"]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=limit + 10,
+                             cwd="/tmp", env=env).stdout
+        data = json.loads(out.strip().splitlines()[-1])
+    except (subprocess.TimeoutExpired, json.JSONDecodeError, IndexError):
+        return {"status": "killed"}
+    st = data.get("statistics") or {}
+    return {"status": data.get("status", "?"), "cost": data.get("cost"),
+            "evaluated": st.get("evaluated"), "search_s": st.get("search_s")}
+
+
+def fd_astar(name: str, limit: float) -> dict:
+    dom, prob = files(name)
+    cmd = [str(PYTHON), str(FAST_DOWNWARD), "--overall-time-limit", f"{int(limit)}s",
+           "--plan-file", "/tmp/lmcut-bench-fd.plan", str(dom), str(prob),
+           "--search", "astar(lmcut())"]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=limit + 10,
+                             cwd="/tmp").stdout
+    except subprocess.TimeoutExpired:
+        return {"status": "killed"}
+    ev = re.findall(r"Evaluated (\d+) state", out)
+    tm = re.findall(r"Search time: ([\d.]+)s", out)
+    cost = re.findall(r"Plan cost: (\d+)", out)
+    return {"status": "solved" if cost else "unsolved", "cost": int(cost[-1]) if cost else None,
+            "evaluated": int(ev[-1]) if ev else None, "search_s": float(tm[-1]) if tm else None}
+
+
+def rate(r: dict) -> str:
+    if r.get("evaluated") and r.get("search_s"):
+        return f"{r['evaluated'] / r['search_s']:.0f}"
+    return "-"
+
+
+def astar_table(problems: list[str], limit: float, path: str | None, no_fd: bool) -> list[str]:
+    lines = ["| problem | ocplan status | ocplan cost | ocplan evaluated | ocplan search s | "
+             "ocplan evals/s | FD status | FD cost | FD evaluated | FD search s | FD evals/s | "
+             "FD/ocplan |", "|---" * 12 + "|"]
+    print("\n".join(lines), flush=True)
+    for name in problems:
+        o = ocplan_astar(name, limit, path)
+        f = {"status": "-"} if no_fd else fd_astar(name, limit)
+        ratio = "-"
+        if rate(o) != "-" and rate(f) != "-":
+            ratio = f"{float(rate(f)) / float(rate(o)):.1f}"
+        cells = [name, o["status"], o.get("cost"), o.get("evaluated"), o.get("search_s"), rate(o),
+                 f["status"], f.get("cost"), f.get("evaluated"), f.get("search_s"), rate(f), ratio]
+        line = "| " + " | ".join("-" if c is None else (f"{c:.2f}" if isinstance(c, float) else
+                                                        str(c)) for c in cells) + " |"
+        print(line, flush=True)
+        lines.append(line)
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", default=",".join(PROBLEMS))
@@ -102,7 +176,17 @@ def main() -> None:
     ap.add_argument("--no-fd", action="store_true")
     ap.add_argument("--walks", type=int, default=30)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--astar", action="store_true",
+                    help="A* + LM-cut runs of ocplan and FD: evaluations per second")
+    ap.add_argument("--limit", type=float, default=20.0, help="seconds per --astar run")
+    ap.add_argument("--ocplan-path", default=None,
+                    help="put this directory first on PYTHONPATH for ocplan's --astar runs")
     args = ap.parse_args()
+    if args.astar:
+        lines = astar_table(args.problems.split(","), args.limit, args.ocplan_path, args.no_fd)
+        if args.out:
+            Path(args.out).write_text("\n".join(lines) + "\n")
+        return
     lines = ["| problem | operators | ocplan h0 | pyperplan h0 | FD h0 | ocplan ms/call |",
              "|---|---|---|---|---|---|"]
     print("\n".join(lines), flush=True)
