@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime as _dt
+import json
 import shlex
 import sys
 import threading
@@ -42,7 +43,10 @@ import run_adl  # noqa: E402
 
 SAT_DIR = Path("/work/shared/benchmarks/sat")
 LAMA = "lama-first"
-FIELDS = run_adl.FIELDS
+# run_adl's columns, and what ocplan's JSON says of its anytime loop: the
+# iterations, the one that found the plan, and the first plan's cost and time
+# (whole-process start-up + parsing + instantiation + iteration 1).
+FIELDS = run_adl.FIELDS + ["iterations", "best_iteration", "first_cost", "first_plan_s"]
 
 
 # --------------------------------------------------------------------------- problems
@@ -78,11 +82,54 @@ def lama_config() -> harness.Config:
 
 
 def ocplan_default(name: str) -> harness.Config:
-    return harness.ocplan_config(name, None, None,
-                                 "`ocplan solve --time-limit L` (the default configuration)")
+    cfg = harness.ocplan_config(name, None, None,
+                                "`ocplan solve --time-limit L` (the default configuration)")
+    plain = cfg.interpret
+
+    def interpret(m: harness.Measured, f: harness.RunFiles) -> harness.Outcome:
+        out = plain(m, f)
+        try:
+            data = json.loads(m.stdout.strip().splitlines()[-1])
+        except (json.JSONDecodeError, IndexError):
+            return out
+        st = data.get("statistics") or {}
+        its = st.get("iterations")
+        if its and out.status == "solved":
+            first = its[0]
+            startup = max(0.0, m.wall_s - float(st.get("total_s") or 0.0))
+            out.extra.update(iterations=len(its),
+                             best_iteration=(data.get("config") or {}).get("iteration"),
+                             first_cost=first.get("cost"),
+                             first_plan_s=round(startup + float(st.get("parse_s") or 0) +
+                                                float(st.get("instantiate_s") or 0) +
+                                                float(first.get("seconds") or 0), 3))
+        return out
+
+    cfg.interpret = interpret
+    return cfg
 
 
 # --------------------------------------------------------------------------- running
+
+def run_one(cfg: harness.Config, prob: harness.Problem, time_limit: float, grace: float,
+            env: dict, plans_dir: Path) -> dict:
+    """harness.run_one with ocplan validate, plus the anytime columns."""
+    extra: dict = {}
+    interpret = cfg.interpret
+
+    def keeping(m, f):
+        out = interpret(m, f)
+        extra.update(out.extra)
+        return out
+
+    run = harness.Config(cfg.name, cfg.planner, cfg.description, cfg.argv, keeping)
+    row = harness.run_one(run, prob, time_limit, grace, env, plans_dir, run_adl.check_plan)
+    if row["status"] == "solved":
+        for k in ("iterations", "best_iteration", "first_cost", "first_plan_s"):
+            v = extra.get(k)
+            row[k] = "" if v is None else v
+    return row
+
 
 def run_all(configs: list[harness.Config], problems: list[harness.Problem], out: Path,
             time_limit: float, grace: float, jobs: int, resume: bool) -> None:
@@ -94,7 +141,10 @@ def run_all(configs: list[harness.Config], problems: list[harness.Problem], out:
     out.mkdir(parents=True, exist_ok=True)
     done = set()
     if resume:
-        done = {(r["config"], r["domain"], r["problem"]) for r in harness.read_rows(csv_path)}
+        rows = harness.read_rows(csv_path)
+        done = {(r["config"], r["domain"], r["problem"]) for r in rows}
+        if rows and list(rows[0]) != FIELDS:  # written with fewer columns: rewrite
+            harness.write_rows(csv_path, rows, FIELDS)
     elif csv_path.exists():
         csv_path.unlink()
     new_file = not csv_path.exists()
@@ -112,8 +162,7 @@ def run_all(configs: list[harness.Config], problems: list[harness.Problem], out:
             for p, cfg in todo:
                 if p is not prob:
                     continue
-                row = harness.run_one(cfg, prob, time_limit, grace, env, out / "plans",
-                                      run_adl.check_plan)
+                row = run_one(cfg, prob, time_limit, grace, env, out / "plans")
                 with lock:
                     writer.writerow(row)
                     fcsv.flush()
@@ -152,11 +201,24 @@ def _ratio_line(by: dict, num: str, den: str, problems: list[tuple[str, str]]) -
     walls, _ = harness.wall_ratios(by, num, den, both)
     better = sum(a < b for a, b in zip(costs_n, costs_d) if a is not None and b is not None)
     worse = sum(a > b for a, b in zip(costs_n, costs_d) if a is not None and b is not None)
+    def first(r: dict, key: str, fallback: float | None) -> float | None:
+        v = r.get(key, "")
+        return float(v) if v not in ("", None) else fallback
+
+    first_walls = sorted(first(by[(num, d, p)], "first_plan_s", harness.wall(by[(num, d, p)]))
+                         / harness.wall(by[(den, d, p)]) for d, p in both)
+    first_costs = sorted(first(by[(num, d, p)], "first_cost", c) / b
+                         for (d, p), c, b in zip(both, costs_n, costs_d)
+                         if c is not None and b not in (None, 0))
     return [f"{num} vs {den} on the {len(both)} problems both solve: median plan cost "
             f"{_num(med([c for c in costs_n if c is not None]))} vs "
             f"{_num(med([c for c in costs_d if c is not None]))}; median cost ratio "
             f"{med(cost_ratios):.3f} (cheaper on {better}, costlier on {worse}); "
-            f"median wall ratio {med(walls):.3f} (min {walls[0]:.3f}, max {walls[-1]:.3f})"]
+            f"median wall ratio {med(walls):.3f} (min {walls[0]:.3f}, max {walls[-1]:.3f})",
+            f"    {num}'s first plan (iteration 1; a run without iterations: its plan): "
+            f"median cost ratio {med(first_costs):.3f}, median time ratio "
+            f"{med(first_walls):.3f} (start-up + parsing + instantiation + iteration 1, "
+            f"against {den}'s wall time)"]
 
 
 def summarize(rows: list[dict], n_problems: int, header: list[str]) -> str:
@@ -174,7 +236,8 @@ def summarize(rows: list[dict], n_problems: int, header: list[str]) -> str:
         for c in configs:
             if c != LAMA:
                 head += _ratio_line(by, c, LAMA, problems)
-    md += ["", "## Headline figures", ""] + [f"- {h}" for h in head]
+    md += ["", "## Headline figures", ""] + [f"    - {h.strip()}" if h.startswith(" ")
+                                             else f"- {h}" for h in head]
     md += ["", "## Per configuration", ""] + harness.config_table(rows, configs)
     md += ["", "## Coverage per domain", ""] + harness.coverage_table(by, configs, problems)
     md += ["", "## Per problem (cost / wall s; status when unsolved)", "",

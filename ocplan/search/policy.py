@@ -34,9 +34,11 @@ operators, not costs.)
 anytime loop as in LAMA: costs mislead hadd-based hFF (parcprinter p01: h(init)
 about 2 million, no plan in 25 s; with unit costs 0.03 s), so
 
-1. iteration 1 is ``_lazy_default`` on the task with unit costs
-   (``FIRST_COST_VIEW``, ``ocplan.search.anytime.cost_view``), the plan
-   re-costed with the real costs and shortened by action elimination;
+1. iteration 1 is the lama search (lazy GBFS alternating hFF and lmcount,
+   preferred operators of both: ``FIRST_SEARCH``) on the task with unit costs
+   (``FIRST_COST_VIEW``, ``ocplan.search.anytime.cost_view``), as
+   lama-first; its plan is re-costed with the real costs and shortened by
+   action elimination;
 2. then, while time remains, searches with the real costs that prune every
    state whose g reaches the best plan's cost (so each plan found is
    cheaper): lazy greedy, then lazy weighted A* with weights 5, 3, 2, 1, and
@@ -89,6 +91,11 @@ BLIND_PLAIN_STATES = 1 << 17
 #: costs the first iteration plans with ("one": unit costs, "plusone": cost +
 #: 1), the costs of the heuristic of the improving iterations, and their weights.
 FIRST_COST_VIEW = "one"
+#: The first iteration's search: "lama" (lazy GBFS alternating hFF and
+#: lmcount, ``ocplan.search.lazy.lazy_alternation_search``) or "default"
+#: (``_lazy_default``).  On the sat set (bench/baseline-sat.md, 30 s) the
+#: loop solves 49/60 with "lama" first, 44/60 with "default" first.
+FIRST_SEARCH = "lama"
 IMPROVE_COST_VIEW = "plusone"
 IMPROVE_WEIGHTS = (5, 3, 2, 1)
 #: With a time limit the improving iterations stop this much before it (the
@@ -259,11 +266,16 @@ def solve_anytime(task: GroundTask, time_limit: float | None = None,
 
     start = time.perf_counter()
     successors = SuccessorGenerator(task)
-    first = _lazy_default(cost_view(task, FIRST_COST_VIEW), time_limit, memory_limit_mb,
-                          progress, ff_phase_states, successors)
+    view = cost_view(task, FIRST_COST_VIEW)
+    if FIRST_SEARCH == "lama":
+        first = run_search(view, "lama", None, None, None, time_limit, memory_limit_mb,
+                           progress, DEFAULT_PROGRESS_INTERVAL, None)
+        first_name = f"lama hff+lmcount costs={FIRST_COST_VIEW}"
+    else:
+        first = _lazy_default(view, time_limit, memory_limit_mb, progress, ff_phase_states,
+                              successors)
+        first_name = f"lazy_gbfs hff costs={FIRST_COST_VIEW} ({first.config.get('phase')})"
     seconds = time.perf_counter() - start
-    first_phase = first.config.get("phase")
-    first_name = f"lazy_gbfs hff costs={FIRST_COST_VIEW} ({first_phase})"
     if first.plan is None:
         first.stats.extra["iterations"] = [_iteration(1, first_name, first, None, seconds)]
         first.config["iteration"] = None

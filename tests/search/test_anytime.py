@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from ocplan import api, exitcodes
-from ocplan.search import Status, policy
+from ocplan.search import Status, policy, solve_task
 from ocplan.search.anytime import bounded_lazy_search, cost_view, operator_ids
 from ocplan.search.budget import Budget
 from ocplan.search.heuristics.relaxation import HFFHeuristic
@@ -35,6 +35,18 @@ def elevators_result(elevators):
     return solve_default(elevators, improve_states=STATES)
 
 
+@pytest.fixture(scope="module")
+def elevators_ff(elevators):
+    """With the plain default first (cost 81), the second iteration improves
+    within the state cap (lama's first plan, 71, is not beaten there)."""
+    saved = policy.FIRST_SEARCH
+    policy.FIRST_SEARCH = "default"
+    try:
+        return solve_default(elevators, improve_states=STATES)
+    finally:
+        policy.FIRST_SEARCH = saved
+
+
 def test_data_copies_are_listed_in_the_manifest():
     listed = {tuple(line.split(",")[:2]) for line in
               (SAT / "manifest.csv").read_text().splitlines()[1:]}
@@ -55,9 +67,10 @@ def test_cost_views_share_ids_and_change_costs_only(elevators):
 
 
 def test_first_iteration_ignores_costs(elevators, elevators_result):
-    plain = _lazy_default(cost_view(elevators, "one"))
+    assert policy.FIRST_SEARCH == "lama" and policy.FIRST_COST_VIEW == "one"
+    plain = solve_task(cost_view(elevators, "one"), "lama")
     first = elevators_result.stats.extra["iterations"][0]
-    assert first["config"] == "lazy_gbfs hff costs=one (ff)"
+    assert first["config"] == "lama hff+lmcount costs=one"
     assert first["expanded"] == plain.stats.expanded
     assert first["length"] <= len(plain.plan)  # shortened by action elimination only
     # The unit-cost plan, costed with the real costs.
@@ -65,8 +78,33 @@ def test_first_iteration_ignores_costs(elevators, elevators_result):
     assert first["cost"] <= sum(elevators.cost[o] for o in ops)
 
 
-def test_later_iterations_only_improve_and_the_best_is_returned(elevators, elevators_result):
+def test_the_plain_default_can_be_the_first_iteration(elevators, elevators_ff):
+    plain = _lazy_default(cost_view(elevators, "one"))
+    first = elevators_ff.stats.extra["iterations"][0]
+    assert first["config"] == "lazy_gbfs hff costs=one (ff)"
+    assert first["expanded"] == plain.stats.expanded
+
+
+def test_the_returned_plan_is_the_cheapest_found(elevators, elevators_result):
     r = elevators_result
+    its = r.stats.extra["iterations"]
+    assert r.plan.cost == min(it["cost"] for it in its if it["cost"] is not None)
+    assert its[r.config["iteration"] - 1]["cost"] == r.plan.cost
+    assert r.status is Status.SOLVED and replay(elevators, r.plan)
+
+
+@pytest.mark.parametrize("n", [6, 9])
+def test_later_iterations_beat_the_unit_cost_plan(n):
+    task = chain_task(n, shortcut_cost=3 * n)  # unit costs: the one-step jump
+    r = solve_default(task)
+    first, *later = r.stats.extra["iterations"]
+    assert first["cost"] == 3 * n and first["length"] == 1
+    assert r.plan.cost == n - 1 and r.config["iteration"] > 1
+    assert r.status is Status.SOLVED_OPTIMALLY and later[-1]["status"] == "unsolvable"
+
+
+def test_later_iterations_only_improve_and_the_best_is_returned(elevators, elevators_ff):
+    r = elevators_ff
     its = r.stats.extra["iterations"]
     costs = [it["cost"] for it in its if it["cost"] is not None]
     assert len(costs) >= 2, its  # elevators p01: the second iteration improves
@@ -91,7 +129,9 @@ def test_every_iterations_plan_is_valid(elevators, monkeypatch):
         return out
 
     monkeypatch.setattr(policy, "_recost", recording)
+    monkeypatch.setattr(policy, "FIRST_SEARCH", "default")  # more than one plan
     r = solve_default(elevators, improve_states=STATES)
+    assert len(seen) >= 2
     assert len(seen) == sum(it["cost"] is not None for it in r.stats.extra["iterations"])
     for raw, shortened in seen:
         assert replay(elevators, raw) and replay(elevators, shortened)

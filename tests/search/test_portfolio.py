@@ -30,7 +30,7 @@ def test_action_costs_run_the_anytime_loop_from_unit_costs():
     r = solve_default(task)
     assert r.solved and replay(task, r.plan)
     assert r.config["search"] == "anytime"
-    assert r.stats.extra["iterations"][0]["config"] == "lazy_gbfs hff costs=one (ff)"
+    assert r.stats.extra["iterations"][0]["config"] == "lama hff+lmcount costs=one"
 
 
 def test_time_limit_covers_both_phases():
