@@ -239,11 +239,13 @@ def _lmcut_function(task: GroundTask, check_round=None):
             # pcf[o] >= 0, it has no effect in the zone (``enters``) and no
             # precondition is in the zone or marked.
             enters = zero_ops[:]
+            entering = []  # the operators with an effect in the zone, once each
             marked = []
             for z in zone:
                 for o in add_of[z]:  # enters the zone: in R it adds nothing
                     if not enters[o]:
                         enters[o] = 1
+                        entering.append(o)
                         for a in adds[o]:
                             if sup[a] == o and not status[a]:
                                 status[a] = 2
@@ -286,15 +288,13 @@ def _lmcut_function(task: GroundTask, check_round=None):
             # The cut: operators applicable in R with an effect in the zone.
             # Zone facts have hmax >= hmax(G) > 0, so no state fact is in it.
             cut = []
-            for z in zone:
-                for o in add_of[z]:
-                    if enters[o] == 1 and pcf[o] >= 0:
-                        enters[o] = 2  # once
-                        for q in pre[o]:
-                            if status[q]:
-                                break
-                        else:
-                            cut.append(o)
+            for o in entering:
+                if pcf[o] >= 0:
+                    for q in pre[o]:
+                        if status[q]:
+                            break
+                    else:
+                        cut.append(o)
             # 4. The cut's cost; the zero-cost goal operator never is in a cut
             # (its choice is in the zone), so m > 0 and every round makes at
             # least one more operator free: at most n_ops rounds.
