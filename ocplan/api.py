@@ -156,7 +156,9 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     the domain file is looked up as ``ocplan solve`` does.  What runs is
     decided by ``ocplan.search.policy.run_configuration``: without ``search``,
     ``heuristic``, ``weight`` and ``optimal``, the default policy (lazy GBFS +
-    hFF, FF's relaxed plans, then hadd supporters if the first phase stalls);
+    hFF, FF's relaxed plans, then hadd supporters if the first phase stalls;
+    with action costs an anytime loop that returns the best plan found
+    within the time limit);
     ``optimal=True`` alone, the optimal policy (A* with symmetry reduction;
     LM-cut, or blind first where LM-cut is costly; hmax on ADL tasks); else
     the one search named.  The status says ``SOLVED_OPTIMALLY`` only
