@@ -58,7 +58,10 @@ iterations get budgets of states and of time (``IMPROVE_MIN_STATES``,
 
 **Optimal** (``solve_optimal``): A* with LM-cut (orbit A* when the task
 carries symmetry: ``ocplan.search.orbit``), or blind A* first where LM-cut is
-costly (``COSTLY_LMCUT_WORK``), then LM-cut; on ADL tasks A* with hmax.
+costly (``COSTLY_LMCUT_WORK``), then LM-cut, unless an LM-cut call costs more
+than ``LMCUT_SLOWDOWN_LIMIT`` blind expansions (measured when the switch is
+due): then blind A* goes on uncapped, and ``phase_switch`` in the statistics
+says which and why; on ADL tasks A* with hmax.
 """
 from __future__ import annotations
 
@@ -87,6 +90,18 @@ COSTLY_LMCUT_WORK = 15_000
 #: state), 2^17 without (plain search is slower per state).
 BLIND_REAL_STATES = 1 << 20
 BLIND_PLAIN_STATES = 1 << 17
+#: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut
+#: call costs at most this many blind expansions; beyond, blind search goes on
+#: uncapped.  LM-cut has to cut the search by at least that factor to pay, and
+#: the cases that fell off the cliff were far beyond it: a 5-block hybrid task
+#: written with tables typed as blocks expanded 162,816 states blind in 6.5 s
+#: (40 us each), then LM-cut 548 states in 194 s (0.35 s each, 9,000 times
+#: more), where blind A* alone proves the optimum in 66 s.
+LMCUT_SLOWDOWN_LIMIT = 1000
+#: The measurement: LM-cut on up to this many states of random walks, for at
+#: most this long.
+LMCUT_SAMPLE_STATES = 20
+LMCUT_SAMPLE_SECONDS = 1.0
 #: The anytime default on tasks with action costs (``solve_anytime``): the
 #: costs the first iteration plans with ("one": unit costs, "plusone": cost +
 #: 1), the costs of the heuristic of the improving iterations, and their weights.
@@ -229,9 +244,46 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     if first.status is not Status.STATE_LIMIT:
         return _one_phase(first, "blind")
     used = time.perf_counter() - start
-    second = astar("lmcut")
+    per_eval = lmcut_seconds_per_state(task)
+    per_expansion = used / max(1, first.stats.expanded)
+    slowdown = per_eval / max(per_expansion, 1e-9)
+    why = (f"an LM-cut call costs {1e3 * per_eval:.2f} ms, {slowdown:.0f} blind expansions "
+           f"({1e6 * per_expansion:.1f} us each)")
+    if slowdown > LMCUT_SLOWDOWN_LIMIT:
+        # LM-cut would have to cut the search by that factor just to break
+        # even: keep the search that was working, without its cap.
+        second = astar("blind")
+        name = "blind-continued"
+        why = "blind continued: " + why
+    else:
+        second = astar("lmcut")
+        name = "lmcut"
+        why = "LM-cut took over: " + why
     second.stats.extra["lmcut_work"] = work
-    return _two_phases(first, second, "blind", "lmcut", used)
+    result = _two_phases(first, second, "blind", name, used)
+    result.stats.extra["phase_switch"] = why
+    return result
+
+
+def lmcut_seconds_per_state(task: GroundTask, samples: int = LMCUT_SAMPLE_STATES,
+                            budget_s: float = LMCUT_SAMPLE_SECONDS, seed: int = 0) -> float:
+    """Seconds per LM-cut evaluation, measured on the states of seeded random
+    walks from the initial state (at most ``samples`` calls or ``budget_s``)."""
+    import random
+
+    from ocplan.search.successors import NaiveSuccessors
+
+    h = make_heuristic("lmcut", task)
+    rng = random.Random(seed)
+    applicable = NaiveSuccessors(task)
+    state, calls = task.init, 0
+    t0 = time.perf_counter()
+    while calls < samples and (calls < 2 or time.perf_counter() - t0 < budget_s):
+        h(state)
+        calls += 1
+        ops = applicable(state)
+        state = task.apply(state, rng.choice(ops)) if ops and calls % 10 else task.init
+    return (time.perf_counter() - t0) / calls
 
 
 # --------------------------------------------------------------------------- anytime

@@ -257,6 +257,24 @@ def test_solve_optimal_blind_phase_then_lmcut(monkeypatch):
     assert_valid(dom, prob, task, capped)
 
 
+def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypatch):
+    from ocplan.search import policy
+
+    monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)
+    dom, prob = problem("blocks/p02.pddl")
+    task = symmetric_instantiate(dom, prob)
+    measured = policy.lmcut_seconds_per_state(task, samples=5)
+    assert 0 < measured < 1
+    switched = policy.solve_optimal(task, blind_states=300)
+    assert switched.stats.extra["phase_switch"].startswith("LM-cut took over")
+    monkeypatch.setattr(policy, "lmcut_seconds_per_state", lambda task: 10.0)  # a monster LM-cut
+    kept = policy.solve_optimal(task, blind_states=300)
+    assert kept.config["phase"] == "blind-continued after blind"
+    assert kept.stats.extra["phase_switch"].startswith("blind continued")
+    assert kept.status is Status.SOLVED_OPTIMALLY and kept.plan.cost == optimal_cost(dom, prob)
+    assert_valid(dom, prob, task, kept)
+
+
 def test_task_subgroup_keeps_matching_permutations():
     dom, prob = problem("gripper/p02.pddl")
     task = symmetric_instantiate(dom, prob)
