@@ -125,10 +125,11 @@ def generate_stacking(blocks: int, seed: int, encoding: str, orientations: str |
               help="Domain file (default: domain.pddl beside PROBLEM, the IPC per-problem "
                    "names, else the shipped library by the problem's :domain).")
 @click.option("--search", "-s", default=None,
-              help="astar, wastar, gbfs, lazy_gbfs, bfs or ucs (default lazy_gbfs; astar with "
-                   "--optimal).")
+              help="astar, wastar, gbfs, lazy_gbfs, lama (lazy GBFS alternating hFF and landmark "
+                   "counts), bfs or ucs (default lazy_gbfs; astar with --optimal).")
 @click.option("--heuristic", "-H", default=None,
-              help="blind, goalcount, hmax, hadd, hff or lmcut (default hff; lmcut with --optimal).")
+              help="blind, goalcount, hmax, hadd, hff, lmcut or lmcount (default hff; lmcut with "
+                   "--optimal).")
 @click.option("--optimal", is_flag=True,
               help="Prove optimality: A* with symmetry reduction and LM-cut (blind first where "
                    "LM-cut is costly).")
