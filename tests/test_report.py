@@ -7,7 +7,8 @@ import pytest
 from click.testing import CliRunner
 
 from ocplan.errors import InputError
-from ocplan.experiments.report import NOT_REPRODUCED, PARTLY, REPRODUCED, build_report, report_command
+from ocplan.experiments.report import (INCONCLUSIVE, NOT_REPRODUCED, PARTLY, REPRODUCED, build_report,
+                                      report_command)
 
 
 def _scalability(folder, median, p, oc_lower=8, n=10):
@@ -47,8 +48,9 @@ def _verdicts(text):
     return {r[0][2:]: r[-1].rstrip(" |") for r in rows if len(r) == 5 and r[0] != "| claim"}
 
 
-@pytest.mark.parametrize("median,p,verdict", [(0.5, 0.001, REPRODUCED), (0.5, 0.3, PARTLY),
-                                              (2.0, 0.001, NOT_REPRODUCED), (0.9, None, PARTLY)])
+@pytest.mark.parametrize("median,p,verdict", [(0.5, 0.001, REPRODUCED), (0.5, 0.3, INCONCLUSIVE),
+                                              (2.0, 0.001, NOT_REPRODUCED), (2.0, 0.3, INCONCLUSIVE),
+                                              (0.9, None, INCONCLUSIVE)])
 def test_scales_better_follows_the_stated_rule(tmp_path, median, p, verdict):
     text = build_report([_scalability(tmp_path / "s", median, p)], replay_sample_size=0, base=tmp_path)
     (claim,) = [v for k, v in _verdicts(text).items() if k.startswith("The object-centered encoding")]
