@@ -1,6 +1,6 @@
 """The metamorphic benchmark: ``ocplan solve --optimal`` on tasks written other ways.
 
-    python bench/metamorphic.py [--tasks paper] [--runs 1] [--time-limit 120] [--out FILE]
+    python bench/metamorphic.py [--tasks paper|ipc] [--match TEXT] [--runs 1] [--time-limit 120] [--out FILE]
 
 For each task (the paper's 16-step problems in oc and hybrid, or ``--tasks
 ipc`` for a few small IPC problems) and each rewriting of ``bench/variants.py``
@@ -76,6 +76,7 @@ def main() -> None:
     ap.add_argument("--tasks", choices=sorted(TASKS), default="paper")
     ap.add_argument("--variants", default=",".join(["shipped", *VARIANTS]),
                     help="comma-separated (shipped is the task as written)")
+    ap.add_argument("--match", default="", help="only the tasks whose label contains this (e.g. hybrid)")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--time-limit", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=0)
@@ -89,6 +90,8 @@ def main() -> None:
     worst = {"shipped": 0.0, "blind": 0.0, "fd": 0.0}
     with tempfile.TemporaryDirectory() as tmp:
         for label, dom_rel, prob_rel in TASKS[args.tasks]:
+            if args.match not in label:
+                continue
             base = None
             for variant in chosen:
                 if variant in ONLY and not label.startswith(ONLY[variant]):
