@@ -18,7 +18,6 @@ oracle, or guessed: decoded from both directions of each contact).
 from __future__ import annotations
 
 import json
-import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,7 +128,7 @@ def plan_scene(scene_file: PathLike, models: PathLike | None = None, *, domain: 
     Bad input (a missing file, a scene the oc domain cannot describe, a goal
     that does not parse) raises ``OcplanError`` before anything is written.  A
     search without a plan or an invalid plan is a failed stage in the report."""
-    from ocplan.grounding.ground import ground_scene, problem_text
+    from ocplan.grounding.ground import ground_scene, problem_text, scene_problem_name
     from ocplan.grounding.grounder import load_models
     from ocplan.scene import load_scene
 
@@ -139,7 +138,7 @@ def plan_scene(scene_file: PathLike, models: PathLike | None = None, *, domain: 
         raise InputError("no models file given and no shipped models found; pass --models "
                          "(a file of `ocplan train-grounding --kind stacking`)")
     domain_path = _domain_file(domain)
-    problem_name = name or _problem_name(scene_path)
+    problem_name = name or scene_problem_name(scene_path)
     targets = _output_files(out_dir, problem_name, force) if out_dir is not None else {}
     if render_dir is not None:
         from ocplan.validate.render import prepare_dir
@@ -236,11 +235,6 @@ def _domain_file(domain: str) -> Path:
     return path
 
 
-def _problem_name(scene_path: Path) -> str:
-    stem = re.sub(r"[^a-z0-9_-]", "-", scene_path.name.split(".")[0].lower()) or "grounded"
-    return stem if stem[0].isalpha() else "p-" + stem
-
-
 def _unsure_entry(estimate, true_atoms: frozenset, asked: bool) -> dict[str, Any]:
     predicate, x, y = estimate.atom
     return {"atom": f"({predicate} {x} {y})", "p_true": round(estimate.p_true, 4),
@@ -254,16 +248,13 @@ REPORT_FORMAT = "ocplan-plan-scene"
 def _output_files(out_dir: PathLike, name: str, force: bool) -> dict[str, Path]:
     """The files of ``out_dir``; refuses an existing one that ``plan_scene`` did
     not write (unless ``force``) before any stage runs."""
-    from ocplan.grounding.ground import HEADER
-    from ocplan.pddl.plans import read_plan_file
-
     d = Path(out_dir)
     if d.exists() and not d.is_dir():
         raise InputError("--out needs a folder, this is a file", source=str(d))
     targets = {"problem": d / f"{name}.pddl", "plan": d / f"{name}.plan", "report": d / "report.json"}
     if not force:
         for kind, path in targets.items():
-            if path.exists() and not _ours(kind, path, HEADER, read_plan_file):
+            if path.exists() and not _ours(kind, path):
                 raise InputError("exists and was not written by `ocplan plan-scene`; not overwritten "
                                  "(use --force)", source=str(path))
     try:
@@ -273,10 +264,14 @@ def _output_files(out_dir: PathLike, name: str, force: bool) -> dict[str, Path]:
     return targets
 
 
-def _ours(kind: str, path: Path, header: str, read_plan_file) -> bool:
+def _ours(kind: str, path: Path) -> bool:
+    """Was ``path`` written by an earlier ``plan_scene`` (a grounded problem, a plan, our report)?"""
+    from ocplan.grounding.ground import written_by_ground
+    from ocplan.pddl.plans import read_plan_file
+
+    if kind == "problem":
+        return written_by_ground(path)
     try:
-        if kind == "problem":
-            return path.read_text(errors="replace").startswith(header)
         if kind == "plan":
             read_plan_file(path)
             return True

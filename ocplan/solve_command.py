@@ -14,15 +14,6 @@ import time
 from ocplan import exitcodes
 from ocplan.errors import InputError, OcplanError, shorten
 
-_STATUS_EXIT = {
-    "solved": exitcodes.SUCCESS,
-    "solved-optimally": exitcodes.SUCCESS,
-    "unsolvable": exitcodes.UNSOLVABLE,
-    "unsolved": exitcodes.UNSOLVED_INCOMPLETE,
-    "timeout": exitcodes.TIMEOUT,
-    "memout": exitcodes.MEMOUT,
-}
-
 _NO_PLAN = {
     "unsolvable": "proven unsolvable (the reachable state space holds no goal state)",
     "unsolved": "search ended without a plan (unsolvability not proven)",
@@ -110,7 +101,7 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
         write_plan_file(plan_file, result.plan.steps, result.cost, result.unit_cost,
                         result.domain_file, result.problem_file, overwrite=overwrite)
 
-    code = _STATUS_EXIT[result.status.value]
+    code = exitcodes.STATUS_EXIT[result.status.value]
     if verdict is not None and not verdict.valid:
         code = exitcodes.PLAN_INVALID
     out = sys.stdout

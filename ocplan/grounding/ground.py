@@ -198,7 +198,15 @@ def problem_text(state: GroundedState, name: str, scene_source: str, asked: bool
 HEADER = "; Object-centered initial state grounded by `ocplan ground`"
 
 
-def _written_by_us(path: Path) -> bool:
+def scene_problem_name(scene_path: Path) -> str:
+    """The problem name of a scene file: its stem as a PDDL name (``p-`` before a
+    stem that does not start with a letter)."""
+    stem = re.sub(r"[^a-z0-9_-]", "-", scene_path.name.split(".")[0].lower()) or "grounded"
+    return stem if stem[0].isalpha() else "p-" + stem
+
+
+def written_by_ground(path: Path) -> bool:
+    """True when ``path`` starts with the header ``ocplan ground`` writes (so it may be replaced)."""
     try:
         with path.open("r", errors="replace") as fh:
             return fh.read(len(HEADER)) == HEADER
@@ -242,10 +250,9 @@ def run_ground(
                 raise InputError("--out is one of the input files; refusing to overwrite it", source=str(out))
         if out.is_dir():
             raise InputError("--out is a directory; give a file name", source=str(out))
-        if out.exists() and not force and not _written_by_us(out):
+        if out.exists() and not force and not written_by_ground(out):
             raise InputError("exists and was not written by `ocplan ground`; not overwritten (use --force)", source=str(out))
-    stem = scene_path.name.split(".")[0].lower()
-    problem_name = name or (re.sub(r"[^a-z0-9_-]", "-", stem) if stem else "grounded")
+    problem_name = name or scene_problem_name(scene_path)
     if not problem_name[0].isalpha():
         problem_name = "p-" + problem_name
     state = ground_scene(scene, grounder, teacher, str(models_path))
@@ -258,4 +265,5 @@ def run_ground(
     return GroundResult(out, text, state)
 
 
-__all__ = ["GroundResult", "GroundedState", "ground_scene", "problem_text", "run_ground", "up_face"]
+__all__ = ["GroundResult", "GroundedState", "ground_scene", "problem_text", "run_ground", "scene_problem_name",
+           "up_face", "written_by_ground"]

@@ -231,7 +231,8 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         result = _one_phase(astar("hmax"), "hmax")
         result.config["phase"] = "hmax (ADL task: LM-cut needs STRIPS)"
         return result
-    h0 = make_heuristic("lmcut", task)(task.init)
+    lmcut = make_heuristic("lmcut", task)
+    h0 = lmcut(task.init)
     work = len(task.operators) * h0
     if h0 == INF or work < COSTLY_LMCUT_WORK:
         result = _one_phase(astar("lmcut"), "lmcut")
@@ -244,7 +245,7 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     if first.status is not Status.STATE_LIMIT:
         return _one_phase(first, "blind")
     used = time.perf_counter() - start
-    per_eval = lmcut_seconds_per_state(task)
+    per_eval = lmcut_seconds_per_state(task, lmcut)
     per_expansion = used / max(1, first.stats.expanded)
     slowdown = per_eval / max(per_expansion, 1e-9)
     why = (f"an LM-cut call costs {1e3 * per_eval:.2f} ms, {slowdown:.0f} blind expansions "
@@ -265,15 +266,17 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     return result
 
 
-def lmcut_seconds_per_state(task: GroundTask, samples: int = LMCUT_SAMPLE_STATES,
+def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,
                             budget_s: float = LMCUT_SAMPLE_SECONDS, seed: int = 0) -> float:
-    """Seconds per LM-cut evaluation, measured on the states of seeded random
-    walks from the initial state (at most ``samples`` calls or ``budget_s``)."""
+    """Seconds per call of ``h`` (the task's LM-cut unless given), measured on
+    the states of seeded random walks from the initial state (at most
+    ``samples`` calls or ``budget_s``)."""
     import random
 
     from ocplan.search.successors import NaiveSuccessors
 
-    h = make_heuristic("lmcut", task)
+    if h is None:
+        h = make_heuristic("lmcut", task)
     rng = random.Random(seed)
     applicable = NaiveSuccessors(task)
     state, calls = task.init, 0

@@ -73,7 +73,7 @@ def test_one_phase_is_listed_too():
 
 def test_the_state_cap_status_stays_inside_the_policies(monkeypatch):
     from ocplan.search import policy, solve_task
-    from ocplan.solve_command import _STATUS_EXIT
+    from ocplan.exitcodes import STATUS_EXIT as _STATUS_EXIT
 
     # Every status but the internal one has an exit code.
     assert {s.value for s in Status} - set(_STATUS_EXIT) == {Status.STATE_LIMIT.value}

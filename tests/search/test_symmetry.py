@@ -267,7 +267,7 @@ def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypat
     assert 0 < measured < 1
     switched = policy.solve_optimal(task, blind_states=300)
     assert switched.stats.extra["phase_switch"].startswith("LM-cut took over")
-    monkeypatch.setattr(policy, "lmcut_seconds_per_state", lambda task: 10.0)  # a monster LM-cut
+    monkeypatch.setattr(policy, "lmcut_seconds_per_state", lambda task, h=None: 10.0)  # a monster LM-cut
     kept = policy.solve_optimal(task, blind_states=300)
     assert kept.config["phase"] == "blind-continued after blind"
     assert kept.stats.extra["phase_switch"].startswith("blind continued")
