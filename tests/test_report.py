@@ -1,5 +1,6 @@
 """``ocplan experiment report``: verdicts by their stated rules, from experiment outputs."""
 import json
+import math
 import subprocess
 import sys
 
@@ -27,7 +28,7 @@ def _scalability(folder, median, p, oc_lower=8, n=10):
     return folder
 
 
-def _grounding(folder, gmm_perf=0.96, kde_perf=0.82, n_c=0.005):
+def _grounding(folder, gmm_perf=0.96, kde_perf=0.82, n_c=0.005, features=None):
     folder.mkdir()
     def method(perf, first_t, last_t):
         return {"last10": {"performance": perf, "instructions": 0.05, "misclassifications": 0.01,
@@ -36,7 +37,8 @@ def _grounding(folder, gmm_perf=0.96, kde_perf=0.82, n_c=0.005):
     batch = {f"{p}/{m}": {"true": t, "false": f} for p in ("on", "under")
              for m, t, f in (("gmm", 0.8, 0.95), ("kde", 0.5, 0.6))}
     summary = {"scenarios": 150, "sequences": 10, "seed": 0,
-               "settings": {"predicate_params": {"n_c": n_c}, "gmm_params": {"sigma0": 0.05}},
+               "settings": {"predicate_params": {"n_c": n_c}, "gmm_params": {"sigma0": 0.05},
+                            **({"features": features} if features else {})},
                "methods": {"gmm": method(gmm_perf, 0.02, 0.01), "kde": method(kde_perf, 0.003, 0.03)},
                "batch": batch}
     (folder / "summary.json").write_text(json.dumps(summary))
@@ -62,13 +64,17 @@ def test_grounding_claims_and_the_sensitivity_table(tmp_path):
     main = _grounding(tmp_path / "g")
     sweep = [_grounding(tmp_path / f"nc{i}", gmm_perf=perf, n_c=nc)
              for i, (perf, nc) in enumerate(((0.9, 0.001), (0.7, 0.05)))]
+    sweep.append(_grounding(tmp_path / "ranges", gmm_perf=0.9,
+                            features={"frame": "world", "ranges": [2.0] * 3 + [2 * math.pi] * 3 + [1.0] * 3}))
     text = build_report(grounding=main, sensitivity=sweep, base=tmp_path)
     verdicts = _verdicts(text)
     assert verdicts["The GMM's performance index is higher than KDE's (about 0.95 against 0.80)"] == REPRODUCED
     assert verdicts["In the batch test the GMM beats KDE on on, not on, under and not under"] == REPRODUCED
     sensitivity = [v for k, v in verdicts.items() if k.startswith("The GMM's advantage")]
     assert sensitivity == [PARTLY]  # ahead at n_c 0.001, behind at 0.05
-    assert "| 0.05 | 0.05 | 150 x 10 | 0.700 | 0.820 | -0.120 |" in text
+    # runs written before --feature-ranges existed used the default ranges
+    assert "| 0.05 | 0.05 | 1, 8 pi, 0.5 | 150 x 10 | 0.700 | 0.820 | -0.120 |" in text
+    assert "| 0.005 | 0.05 | 2, 2 pi, 1 | 150 x 10 | 0.900 | 0.820 | +0.080 |" in text
 
 
 def test_inputs_that_are_not_experiment_outputs_are_refused(tmp_path):

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import datetime
 import json
+import math
 import random
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import click
 
@@ -246,8 +247,8 @@ def _both(first: bool, second: bool) -> str:
 
 
 def sensitivity_section(folders: Sequence[Path]) -> tuple[list[Claim], list[str]]:
-    """Grounding runs that differ in a value the paper does not give (n_c, sigma0):
-    how the GMM-KDE gap depends on it."""
+    """Grounding runs that differ in a value the paper does not give (n_c, sigma0,
+    the feature ranges): how the GMM-KDE gap depends on it."""
     rows, gaps = [], []
     for folder in folders:
         s = _read_summary(folder, "grounding")
@@ -255,24 +256,39 @@ def sensitivity_section(folders: Sequence[Path]) -> tuple[list[Claim], list[str]
         g, k = s["methods"]["gmm"]["last10"], s["methods"].get("kde", {}).get("last10")
         gap = g["performance"] - k["performance"] if k else None
         gaps.append(gap)
-        rows.append(f"| {pred['n_c']} | {gmm['sigma0']} | {s['scenarios']} x {s['sequences']} | "
-                    f"{g['performance']:.3f} | {k['performance']:.3f} | {gap:+.3f} | {g['instructions']:.3f} | "
-                    f"{k['instructions']:.3f} |" if k else
-                    f"| {pred['n_c']} | {gmm['sigma0']} | {s['scenarios']} x {s['sequences']} | "
-                    f"{g['performance']:.3f} | - | - | {g['instructions']:.3f} | - |")
+        kde = (f"{k['performance']:.3f} | {gap:+.3f} | {g['instructions']:.3f} | {k['instructions']:.3f}" if k
+               else f"- | - | {g['instructions']:.3f} | -")
+        rows.append(f"| {pred['n_c']} | {gmm['sigma0']} | {_ranges_label(s['settings'].get('features', {}))} | "
+                    f"{s['scenarios']} x {s['sequences']} | {g['performance']:.3f} | {kde} |")
     known = [gap for gap in gaps if gap is not None]
     holds = sum(gap > 0 for gap in known)
-    claims = [Claim("The GMM's advantage does not hinge on the values the paper leaves open (n_c, sigma0)",
+    claims = [Claim("The GMM's advantage does not hinge on the values the paper leaves open "
+                    "(n_c, sigma0, feature ranges)",
                     "ocplan's choice", f"GMM ahead in {holds} of {len(known)} settings "
                                        f"(gap {min(known):+.3f} to {max(known):+.3f})" if known else "no KDE runs",
-                    "`ocplan experiment grounding --n-c X --sigma0 Y`",
+                    "`ocplan experiment grounding --n-c X --sigma0 Y --feature-ranges P,A,S`",
                     REPRODUCED if known and holds == len(known) else (PARTLY if holds else NOT_REPRODUCED))]
     lines = ["## Sensitivity to the values ocplan chose", "",
-             "The paper gives no n_c (only V_z / n_c matters) and no sigma0; ocplan's defaults (n_c = 0.005, "
-             "sigma0 = 0.05) were tuned on scenes like the experiment's. Each row is one grounding run:", "",
-             "| n_c | sigma0 | scenarios x orders | GMM perf. | KDE perf. | gap | GMM instr. | KDE instr. |",
-             "|---|---|---|---|---|---|---|---|", *rows, ""]
+             "The paper gives no n_c (only V_z / n_c matters), no sigma0 and no feature ranges r_k; ocplan's "
+             "defaults (n_c = 0.005, sigma0 = 0.05, ranges 1 m for positions, 8 pi for angles, 0.5 m for sizes) "
+             "were tuned on scenes like the experiment's. Each row is one grounding run "
+             "(ranges: position, angle, size):", "",
+             "| n_c | sigma0 | ranges | scenarios x orders | GMM perf. | KDE perf. | gap | GMM instr. | KDE instr. |",
+             "|---|---|---|---|---|---|---|---|---|", *rows, ""]
     return claims, lines
+
+
+def _ranges_label(features: Mapping[str, Any]) -> str:
+    """'1, 8 pi, 0.5' for the world ranges (runs before the option was added have none: the defaults)."""
+    from ocplan.grounding.features import WORLD_RANGES
+
+    ranges = features.get("ranges", WORLD_RANGES)
+    groups = [ranges[0], ranges[3], ranges[6]]
+    if list(ranges) != [g for g in groups for _ in range(3)]:
+        return ", ".join(f"{r:g}" for r in ranges)
+    angle = groups[1] / math.pi
+    angle_text = f"{angle:g} pi" if abs(angle - round(angle, 3)) < 1e-9 else f"{groups[1]:g}"
+    return f"{groups[0]:g}, {angle_text}, {groups[2]:g}"
 
 
 # --------------------------------------------------------------------------- the document

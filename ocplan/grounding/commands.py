@@ -51,6 +51,13 @@ def _params(thr_dens, thr_delta, thr_prob, v_z, n_c, sigma0):
     return estimator, predicate
 
 
+def _numbers(text: str, option: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise click.BadParameter(f"{text!r} is not a comma-separated list of numbers", param_hint=option) from None
+
+
 @click.command("grounding")
 @click.option("--scenarios", type=click.IntRange(min=2), default=150, show_default=True, help="Number of random scenes.")
 @click.option("--sequences", type=click.IntRange(min=1), default=10, show_default=True,
@@ -65,12 +72,15 @@ def _params(thr_dens, thr_delta, thr_prob, v_z, n_c, sigma0):
 @click.option("--scheduler", default=None,
               help="With --executor dask: the scheduler, tcp://HOST:PORT [default: $DASK_SCHEDULER_ADDRESS].")
 @click.option("--resume", is_flag=True, help="Finish an interrupted run in OUT (reuse its finished runs).")
+@click.option("--feature-ranges", default=None, metavar="P,A,S",
+              help="Ranges r_k of the position, angle and size differences (m, rad, m), which set "
+                   "V_T = 1 [1,25.1327 (8 pi),0.5].")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 @click.option("--force", is_flag=True, help="Replace the result files of an earlier run.")
 @_model_options
 def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str, methods: str, jobs: int,
-                         executor: str, scheduler: str | None, resume: bool, no_progress: bool,
-                         force: bool, **params) -> None:
+                         executor: str, scheduler: str | None, resume: bool, feature_ranges: str | None,
+                         no_progress: bool, force: bool, **params) -> None:
     """The paper's symbol-grounding experiment: online GMM against KDE.
 
     Writes OUT/curves.csv and OUT/curves.png (performance index, ratio of
@@ -82,12 +92,13 @@ def experiment_grounding(scenarios: int, sequences: int, seed: int, out_dir: str
     from ocplan.grounding.experiment import run_grounding_experiment
 
     chosen = tuple(m.strip() for m in methods.split(",") if m.strip())
+    ranges = None if feature_ranges is None else _numbers(feature_ranges, "--feature-ranges")
     total = len(chosen) * sequences * scenarios + 1
     with _progress(total, "grounding experiment", not no_progress) as advance:
         estimator, predicate = _params(**params)
         result = run_grounding_experiment(scenarios, sequences, seed, out_dir, chosen, gmm_params=estimator,
-                                          predicate_params=predicate, progress=advance, force=force,
-                                          executor=executor, jobs=jobs, scheduler=scheduler, resume=resume)
+                                          predicate_params=predicate, feature_ranges=ranges, progress=advance,
+                                          force=force, executor=executor, jobs=jobs, scheduler=scheduler, resume=resume)
     click.echo(result.summary())
 
 

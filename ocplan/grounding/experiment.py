@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ocplan.errors import InputError
-from ocplan.grounding.features import FeatureMap
+from ocplan.grounding.features import WORLD_RANGES, FeatureMap, grouped_ranges
 from ocplan.grounding.grounder import SymbolGrounder, make_grounder, save_models
 from ocplan.grounding.oracle import GeometricOracle
 from ocplan.grounding.predicate import PredicateModel
@@ -151,7 +151,7 @@ def _truth_table(scenes: Sequence[Scene], oracle: GeometricOracle) -> list[dict[
 
 def _default_settings() -> dict[str, Any]:
     return {
-        "features": {"frame": "world"},
+        "features": {"frame": "world", "ranges": list(WORLD_RANGES)},
         "gmm_params": dict(DEFAULT_GMM_PARAMS),
         "kde_params": dict(DEFAULT_KDE_PARAMS),
         "predicate_params": dict(DEFAULT_PREDICATE_PARAMS),
@@ -167,6 +167,7 @@ def run_grounding_experiment(
     gmm_params: Mapping[str, Any] | None = None,
     kde_params: Mapping[str, Any] | None = None,
     predicate_params: Mapping[str, Any] | None = None,
+    feature_ranges: Sequence[float] | None = None,
     progress: Callable[[int], None] | None = None,
     plot: bool = True,
     force: bool = False,
@@ -191,7 +192,7 @@ def run_grounding_experiment(
 
     _check_arguments(scenarios, sequences, methods)
     check_executor(executor, jobs, scheduler)
-    settings = _settings(gmm_params, kde_params, predicate_params)
+    settings = _settings(gmm_params, kde_params, predicate_params, feature_ranges)
     out_dir = _prepare_out_dir(out, methods, force or resume)
     partial_dir = None if out_dir is None else out_dir / "sequences"
     if partial_dir is not None and not resume and partial_dir.exists():
@@ -251,9 +252,18 @@ def _check_arguments(scenarios: int, sequences: int, methods: Sequence[str]) -> 
 
 
 def _settings(gmm_params: Mapping[str, Any] | None, kde_params: Mapping[str, Any] | None,
-              predicate_params: Mapping[str, Any] | None) -> dict[str, Any]:
-    """The default settings with the caller's overrides."""
+              predicate_params: Mapping[str, Any] | None,
+              feature_ranges: Sequence[float] | None = None) -> dict[str, Any]:
+    """The default settings with the caller's overrides (``feature_ranges``: the
+    position, angle and size ranges, or all 9)."""
     settings = _default_settings()
+    if feature_ranges is not None:
+        ranges = tuple(float(r) for r in feature_ranges)
+        if len(ranges) == 3:
+            ranges = grouped_ranges(*ranges)
+        if len(ranges) != 9 or not all(r > 0 for r in ranges):
+            raise InputError("feature ranges must be 3 positive numbers (position, angle, size) or 9")
+        settings["features"]["ranges"] = list(ranges)
     settings["gmm_params"].update(gmm_params or {})
     settings["kde_params"].update(kde_params or {})
     settings["predicate_params"].update(predicate_params or {})

@@ -34,6 +34,11 @@ WORLD_RANGES = (1.0, 1.0, 1.0, 8 * math.pi, 8 * math.pi, 8 * math.pi, 0.5, 0.5, 
 OBJECT_RANGES = (0.25, 0.25, 0.25, 1000.0, 1000.0, 1000.0, 0.25, 0.25, 0.25)
 
 
+def grouped_ranges(position: float, angle: float, size: float) -> tuple[float, ...]:
+    """The 9 ranges from one range per group: (x, y, z), (roll, pitch, yaw), (sx, sy, sz)."""
+    return (position,) * 3 + (angle,) * 3 + (size,) * 3
+
+
 def quaternion_to_matrix(q: Sequence[float]) -> np.ndarray:
     x, y, z, w = (float(v) for v in q)
     n = math.sqrt(x * x + y * y + z * z + w * w)

@@ -77,6 +77,25 @@ def test_bad_arguments_are_input_errors(tmp_path):
         run_grounding_experiment(5, 1, out=f)
 
 
+def test_feature_ranges_are_used_recorded_and_checked(tmp_path):
+    import json
+
+    wide = run_grounding_experiment(6, 1, seed=1, methods=("gmm",), out=tmp_path / "wide", plot=False,
+                                    feature_ranges=(4.0, 32.0, 2.0))
+    assert wide.settings["features"]["ranges"] == [4.0] * 3 + [32.0] * 3 + [2.0] * 3
+    summary = json.loads((tmp_path / "wide" / "summary.json").read_text())
+    assert summary["settings"]["features"]["ranges"][3] == 32.0
+    default = run_grounding_experiment(6, 1, seed=1, methods=("gmm",), plot=False)
+    # other ranges give other normalised inputs, so other learning curves
+    assert wide.curves["gmm"].performance.tolist() != default.curves["gmm"].performance.tolist()
+    for bad in ((1.0, 2.0), (1.0, -2.0, 0.5)):
+        with pytest.raises(InputError, match="feature ranges"):
+            run_grounding_experiment(6, 1, feature_ranges=bad)
+    result = CliRunner().invoke(experiment_grounding, ["--scenarios", "6", "--out", str(tmp_path / "x"),
+                                                       "--feature-ranges", "1,pi,0.5"])
+    assert result.exit_code == 2 and "--feature-ranges" in result.output
+
+
 def test_an_earlier_run_is_not_overwritten_without_force(reduced):
     out, _, _ = reduced
     before = (out / "curves.csv").read_text()
