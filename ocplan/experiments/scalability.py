@@ -145,10 +145,12 @@ def _row(job: Job, **values: Any) -> dict[str, Any]:
 
 
 def _plan_text(job: Job, steps: list[tuple[str, ...]]) -> str:
-    return (f"; domain: ../../problems/{job.encoding}/domain.pddl\n"
-            f"; problem: ../../problems/{job.encoding}/{Path(job.problem_file).name}\n"
-            + "".join(f"({' '.join(s)})\n" for s in steps)
-            + f"; cost = {len(steps)} (unit cost)\n")
+    """The IPC plan file, its header relative to OUT/plans/<encoding>/ (the run's folder can move)."""
+    from ocplan.pddl.plans import format_plan
+
+    problems = f"../../problems/{job.encoding}"
+    return format_plan(steps, len(steps), True, f"{problems}/domain.pddl",
+                       f"{problems}/{Path(job.problem_file).name}")
 
 
 # ----------------------------------------------------------------------------- the experiment
