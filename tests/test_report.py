@@ -60,6 +60,25 @@ def test_scales_better_follows_the_stated_rule(tmp_path, median, p, verdict):
     assert "![paired times](s/paired.png)" in text
 
 
+def test_scenes_solved_in_one_encoding_only_decide_the_verdict(tmp_path):
+    """Recomputed from results.csv: oc solves 1 of 8 scenes, hybrid all; the 1
+    scene both solve cannot be tested, the 8 counted at their limit can."""
+    folder = _scalability(tmp_path / "s", 0.5, None, n=1)
+    cols = ["instance", "encoding", "config", "plan_length", "optimal", "instantiate_s", "search_s", "total_s",
+            "expanded", "valid", "status", "seed", "operators"]
+    lines = [",".join(cols)]
+    for i in range(8):
+        oc = "12,True,0.1,8.9,9.0,10,True,solved-optimally" if i == 0 else ",False,0.1,119.9,120.0,0,False,timeout"
+        lines += [f"{i},oc,optimal,{oc},{i},100", f"{i},hybrid,optimal,12,True,0.1,9.9,10.0,10,True,solved-optimally,{i},50"]
+    (folder / "results.csv").write_text("\n".join(lines) + "\n")
+    text = build_report([folder], replay_sample_size=0, base=tmp_path)
+    (claim,) = [(k, v) for k, v in _verdicts(text).items() if k.startswith("The object-centered encoding")]
+    assert claim[1] == NOT_REPRODUCED
+    row = [line for line in text.splitlines() if line.startswith("| The object-centered")][0]
+    assert "solved oc 1/8, hybrid 8/8; median time ratio oc/hybrid 12.0" in row
+    assert "oc only 0, hybrid only 7" in text
+
+
 def test_grounding_claims_and_the_sensitivity_table(tmp_path):
     main = _grounding(tmp_path / "g")
     sweep = [_grounding(tmp_path / f"nc{i}", gmm_perf=perf, n_c=nc)

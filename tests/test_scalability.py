@@ -151,6 +151,35 @@ def test_paired_ratios_and_the_signed_rank_test():
     assert summarize(rows)["encodings"]["oc"]["optimal"] == 12
 
 
+def test_scenes_one_encoding_did_not_solve_count_at_their_limit():
+    from ocplan.experiments.analysis import summarize, summary_markdown, summary_table
+
+    rows = []
+    for i in range(8):  # hybrid solves all in 10 s; oc solves 2 in 5 s and times out at 60 s on 6
+        oc = ({"plan_length": 6, "total_s": 5.0, "status": "solved-optimally"} if i < 2 else
+              {"plan_length": "", "total_s": 60.0, "status": "timeout"})
+        for enc, r in (("oc", oc), ("hybrid", {"plan_length": 6, "total_s": 10.0, "status": "solved-optimally"})):
+            rows.append({"instance": i, "encoding": enc, "valid": bool(r["plan_length"]), "optimal": True,
+                         "expanded": 10, "instantiate_s": 0.1, "search_s": 1.0, "operators": 5, **r})
+    rows.append({"instance": 8, "encoding": "oc", "plan_length": "", "total_s": 0.0, "status": "crashed",
+                 "valid": False, "optimal": False, "expanded": 0, "instantiate_s": 0, "search_s": 0, "operators": 5})
+    rows.append({**rows[-2], "instance": 8})
+    s = summarize(rows)
+    assert s["paired"]["time"]["n"] == 2 and s["paired"]["time"]["median"] == 0.5
+    c = s["censored"]  # the crashed scene 8 is left out: its time says nothing
+    assert (c["instances"], c["oc_only"], c["hybrid_only"]) == (8, 0, 6)
+    assert (c["time"]["median"], c["time"]["oc_lower"], c["time"]["hybrid_lower"]) == (6.0, 2, 6)
+    from scipy.stats import wilcoxon
+    import math
+
+    logs = [math.log(0.5)] * 2 + [math.log(6.0)] * 6
+    assert c["time"]["wilcoxon_p"] == float(f"{wilcoxon(logs).pvalue:.3g}") < 0.05
+    assert "oc only: 0, hybrid only: 6" in summary_markdown(s, rows, "t", "optimal")
+    assert "hybrid only 6): median 6.0" in summary_table(s)
+    everything_solved = [r for r in rows if r["encoding"] == "hybrid"]
+    assert "censored" not in summarize(everything_solved + [dict(r, encoding="oc") for r in everything_solved])
+
+
 def test_optimal_config_proves_both_encodings_to_the_same_length(tmp_path):
     result = scalability.run_scalability(2, 2, seed=3, out_dir=tmp_path, jobs=1, config="optimal", plot=True,
                                          progress_stream=io.StringIO())

@@ -4,7 +4,10 @@
   comparison of the two encodings of the same scenes: per-instance ratios
   oc/hybrid of time and of expanded states, their median and quartiles, how
   often oc is faster, and a Wilcoxon signed-rank test on the log ratios
-  (scipy), so that "oc scales better" is a measured, tested statement.
+  (scipy), so that "oc scales better" is a measured, tested statement; when
+  one encoding solved scenes the other did not, the same over every scene
+  solved in at least one (``censored``: an unsolved solve counts the time its
+  limit stopped it).
 * ``summary_markdown``: the summary as the ``summary.md`` table.
 * ``plot_time_vs_length`` (the paper's figure) and ``plot_paired`` (oc time
   against hybrid time per instance, log axes, the diagonal drawn).
@@ -47,6 +50,19 @@ def paired_rows(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
         by_instance.setdefault(int(r["instance"]), {})[r["encoding"]] = r
     return [(p["oc"], p["hybrid"]) for _, p in sorted(by_instance.items())
             if "oc" in p and "hybrid" in p and _solved(p["oc"]) and _solved(p["hybrid"])]
+
+
+def censored_rows(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
+    """(oc row, hybrid row) of every instance solved in at least one encoding,
+    the other stopped by its limit (a timeout or the memory limit, not a crash):
+    its time is when it stopped, a lower bound of its real time."""
+    by_instance: dict[int, dict[str, dict]] = {}
+    for r in rows:
+        by_instance.setdefault(int(r["instance"]), {})[r["encoding"]] = r
+    stopped = lambda r: _solved(r) or (r.get("status") != "crashed" and float(r["total_s"]) > 0)  # noqa: E731
+    return [(p["oc"], p["hybrid"]) for _, p in sorted(by_instance.items())
+            if "oc" in p and "hybrid" in p and (_solved(p["oc"]) or _solved(p["hybrid"]))
+            and stopped(p["oc"]) and stopped(p["hybrid"])]
 
 
 def paired_ratio(pairs: Sequence[tuple[dict, dict]], column: str) -> dict[str, Any]:
@@ -100,6 +116,16 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
             "time": paired_ratio(pairs, "total_s"),
             "expanded": paired_ratio(pairs, "expanded"),
         }
+    censored = censored_rows(rows)
+    if len(censored) > len(pairs):
+        # One encoding solved scenes the other did not: comparing only the scenes
+        # both solved would drop the clearest differences.
+        out["censored"] = {
+            "instances": len(censored),
+            "oc_only": sum(_solved(o) and not _solved(h) for o, h in censored),
+            "hybrid_only": sum(_solved(h) and not _solved(o) for o, h in censored),
+            "time": paired_ratio(censored, "total_s"),
+        }
     return out
 
 
@@ -135,6 +161,11 @@ def summary_markdown(summary: dict[str, Any], rows, title: str, configuration: s
         lines += ["", f"Paired over {p['instances']} instances solved in both encodings (oc plan shorter on "
                       f"{p['oc_shorter_plan']}, hybrid plan shorter on {p['hybrid_shorter_plan']}):", "",
                   _ratio_line("time", p["time"]), _ratio_line("expanded-states", p["expanded"])]
+    if "censored" in summary:
+        c = summary["censored"]
+        lines += ["", f"Over the {c['instances']} instances solved in at least one encoding (oc only: "
+                      f"{c['oc_only']}, hybrid only: {c['hybrid_only']}; an unsolved solve counts the time "
+                      "at which its limit stopped it):", "", _ratio_line("time", c["time"])]
     table = per_length(rows)
     lengths = sorted(set(table["oc"]) | set(table["hybrid"]))
     lines += ["", "Median total time (s) per plan length (count):", "",
@@ -162,6 +193,13 @@ def summary_table(summary: dict[str, Any]) -> str:
             test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
             lines.append(f"oc/hybrid {name}: median {r['median']} (quartiles {r['q1']}-{r['q3']}), "
                          f"oc lower on {r['oc_lower']}/{r['n']}{test}")
+    if "censored" in summary:
+        c = summary["censored"]
+        r = c["time"]
+        test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
+        lines.append(f"oc/hybrid time, unsolved counted at their limit ({c['instances']} instances; solved by "
+                     f"oc only {c['oc_only']}, hybrid only {c['hybrid_only']}): median {r['median']}, "
+                     f"oc lower on {r['oc_lower']}/{r['n']}{test}")
     return "\n".join(lines)
 
 
