@@ -188,18 +188,19 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         return SolveResult(Status.TIMEOUT, None, domain_file, problem_file, {}, statistics,
                            True, (*dom.warnings, *prob.warnings))
     t2 = time.perf_counter()
+    counts = _CountsSoFar(progress)
     try:
         # The searches stop themselves at their budget checks; the timer is the
-        # backstop when one heuristic call outlasts the time left.
+        # backstop when one heuristic call (or a tree compilation) outlasts the time left.
         with limited(None if time_limit is None else remaining() + SEARCH_GRACE_S):
             result = run_configuration(
                 task, search, heuristic, weight, optimal,
                 time_limit=None if time_limit is None else max(0.0, remaining()),
-                memory_limit_mb=memory_limit_mb, progress=progress)
+                memory_limit_mb=memory_limit_mb, progress=counts)
     except OutOfTime:
         result = SearchResult(Status.TIMEOUT, None,
-                              SearchStats(search_seconds=time.perf_counter() - t2,
-                                          extra={"stopped_in": "search"}))
+                              SearchStats(**counts.totals(), search_seconds=time.perf_counter() - t2,
+                                          extra={"stopped_in": "search", "counted_until_s": counts.seconds}))
     plan = result.plan
     if eliminate:
         try:  # past the limit, the plan as found is the answer
@@ -217,6 +218,34 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         statistics.update(task.symmetry_info)
     return SolveResult(result.status, plan, domain_file, problem_file, _config(result),
                        statistics, task.unit_cost, (*dom.warnings, *prob.warnings))
+
+
+class _CountsSoFar:
+    """The progress callback of ``solve``: passes each report on and keeps the
+    counts, so that a search stopped by the backstop timer (which loses its own
+    statistics) still reports what it did up to its last progress report.  A
+    policy runs searches one after another, each counting from 0 again."""
+
+    def __init__(self, progress: Callable[[dict[str, Any]], None] | None) -> None:
+        self.progress = progress
+        self.done = {"expanded": 0, "generated": 0, "evaluated": 0}  # searches that ended
+        self.current = dict(self.done)
+        self.seconds = 0.0  # of the last report, since solve's search began
+        self._last_in_search = 0.0
+        self._start = time.perf_counter()
+
+    def __call__(self, report: dict[str, Any]) -> None:
+        if report["seconds"] < self._last_in_search:  # a new search of the policy began
+            for k in self.done:
+                self.done[k] += self.current[k]
+        self._last_in_search = report["seconds"]
+        self.current = {k: report[k] for k in self.done}
+        self.seconds = round(time.perf_counter() - self._start, 3)
+        if self.progress is not None:
+            self.progress(report)
+
+    def totals(self) -> dict[str, int]:
+        return {k: self.done[k] + self.current[k] for k in self.done}
 
 
 def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool):

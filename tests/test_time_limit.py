@@ -51,3 +51,25 @@ def test_a_solvable_problem_within_the_limit_is_solved():
     result = solve(problem, domain, time_limit=30)
     assert result.status is Status.SOLVED and len(result.plan) == 1
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_a_search_stopped_by_the_backstop_keeps_its_counts(monkeypatch):
+    """A search that does not return by its limit (one long heuristic call or tree
+    compilation) is stopped by the timer: its counts come from its progress reports."""
+    import ocplan.search.policy as policy
+
+    def stuck(task, *args, progress=None, **kwargs):
+        for seconds, expanded in ((1.0, 100), (2.0, 200), (0.5, 50)):  # two phases: 200, then 50 so far
+            progress({"expanded": expanded, "generated": 3 * expanded, "evaluated": expanded,
+                      "states": expanded, "seconds": seconds})
+        while True:
+            pass
+
+    monkeypatch.setattr(policy, "run_configuration", stuck)
+    domain = parse_domain(DOMAIN)
+    seen = []
+    result = solve(parse_problem(big_problem(5), "p", domain), domain, time_limit=0.5, progress=seen.append)
+    assert result.status is Status.TIMEOUT
+    stats = result.statistics
+    assert (stats["expanded"], stats["generated"], stats["stopped_in"]) == (250, 750, "search")
+    assert len(seen) == 3  # the caller's callback still gets every report
