@@ -60,8 +60,10 @@ iterations get budgets of states and of time (``IMPROVE_MIN_STATES``,
 carries symmetry: ``ocplan.search.orbit``), or blind A* first where LM-cut is
 costly (``COSTLY_LMCUT_WORK``), then LM-cut, unless an LM-cut call costs more
 than ``LMCUT_SLOWDOWN_LIMIT`` blind expansions (measured when the switch is
-due): then blind A* goes on uncapped, and ``phase_switch`` in the statistics
-says which and why; on ADL tasks A* with hmax.
+due): then blind A* goes on uncapped.  LM-cut gets a bounded trial
+(``LMCUT_TRIAL_FACTOR``) and blind A* goes on uncapped after it if it did not
+finish; ``phase_switch`` in the statistics says which and why; on ADL tasks
+A* with hmax.
 """
 from __future__ import annotations
 
@@ -102,6 +104,16 @@ LMCUT_SLOWDOWN_LIMIT = 1000
 #: most this long.
 LMCUT_SAMPLE_STATES = 20
 LMCUT_SAMPLE_SECONDS = 1.0
+#: The measured slowdown is a noisy estimate near the limit (a 5-block hybrid
+#: stacking task measured 1032 at one load, under 1000 at another, and LM-cut
+#: then ran out of a 120 s limit where blind A* proves the optimum in 33 s).
+#: So LM-cut gets a trial of at most LMCUT_TRIAL_FACTOR times what the blind
+#: phase took (at least LMCUT_TRIAL_MIN_S, at most half the time left); if it
+#: has not finished, blind A* runs uncapped after it.  The worst case is then
+#: about (1 + LMCUT_TRIAL_FACTOR) times the blind phase more than blind A*
+#: alone, never an order of magnitude.
+LMCUT_TRIAL_FACTOR = 3.0
+LMCUT_TRIAL_MIN_S = 5.0
 #: The anytime default on tasks with action costs (``solve_anytime``): the
 #: costs the first iteration plans with ("one": unit costs, "plusone": cost +
 #: 1), the costs of the heuristic of the improving iterations, and their weights.
@@ -257,9 +269,25 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         name = "blind-continued"
         why = "blind continued: " + why
     else:
-        second = astar("lmcut")
+        trial = max(LMCUT_TRIAL_MIN_S, LMCUT_TRIAL_FACTOR * used)
+        left = _remaining(time_limit, start)
+        if left is not None:
+            trial = min(trial, left / 2)
+        second = run_search(task, OPTIMAL_SEARCH, "lmcut", None, None, trial, memory_limit_mb, progress,
+                            DEFAULT_PROGRESS_INTERVAL, None)
         name = "lmcut"
         why = "LM-cut took over: " + why
+        left = _remaining(time_limit, start)
+        if second.status is Status.TIMEOUT and (left is None or left > 0):
+            # fall back to what was working, without its cap
+            tried = time.perf_counter() - start - used
+            third = astar("blind")
+            result = _two_phases(first, second, "blind", "lmcut", used)
+            result = _two_phases(result, third, "", "blind-continued", used + tried)
+            result.stats.extra["lmcut_work"] = work
+            result.stats.extra["phase_switch"] = (f"{why}; LM-cut had not finished after its {trial:.1f} s "
+                                                  "trial: blind continued")
+            return result
     second.stats.extra["lmcut_work"] = work
     result = _two_phases(first, second, "blind", name, used)
     result.stats.extra["phase_switch"] = why
@@ -436,17 +464,25 @@ def _two_phases(first: SearchResult, second: SearchResult, first_name: str,
     """``second``, its statistics covering both phases: counters summed, the
     time from the policy's start (``first_seconds``: until the second phase
     began); ``phases`` says what each did, and ``<first>_phase_expanded`` and
-    ``<first>_phase_seconds`` stay as the README and scripts read them."""
+    ``<first>_phase_seconds`` stay as the README and scripts read them.
+    ``first`` may itself be merged phases: the new phase is appended."""
     assert second.status is not Status.STATE_LIMIT, "a phase without a cap hit one"
     stats, done = second.stats, first.stats
-    stats.extra["phases"] = [_phase(first_name, done, first_seconds),
-                             _phase(second_name, stats, stats.search_seconds)]
+    earlier = done.extra.get("phases")
+    if earlier is None:
+        earlier = [_phase(first_name, done, first_seconds)]
+        stats.extra[f"{first_name}_phase_expanded"] = done.expanded
+        stats.extra[f"{first_name}_phase_seconds"] = round(first_seconds, 6)
+    else:
+        for key, value in done.extra.items():
+            if key.endswith(("_phase_expanded", "_phase_seconds")):
+                stats.extra.setdefault(key, value)
+        first_name = first.config.get("phase", first_name)
+    stats.extra["phases"] = [*earlier, _phase(second_name, stats, stats.search_seconds)]
     stats.expanded += done.expanded
     stats.generated += done.generated
     stats.evaluated += done.evaluated
     stats.search_seconds += first_seconds
-    stats.extra[f"{first_name}_phase_expanded"] = done.expanded
-    stats.extra[f"{first_name}_phase_seconds"] = round(first_seconds, 6)
     second.config["phase"] = f"{second_name} after {first_name}"
     return second
 

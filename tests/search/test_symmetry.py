@@ -275,6 +275,24 @@ def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypat
     assert_valid(dom, prob, task, kept)
 
 
+def test_an_lmcut_phase_that_does_not_finish_its_trial_gives_way_to_blind_search(monkeypatch):
+    from ocplan.search import policy
+
+    monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)
+    monkeypatch.setattr(policy, "LMCUT_TRIAL_MIN_S", 0.0)
+    monkeypatch.setattr(policy, "LMCUT_TRIAL_FACTOR", 0.0)  # a trial that ends at its first check
+    dom, prob = problem("blocks/p02.pddl")
+    task = symmetric_instantiate(dom, prob)
+    r = policy.solve_optimal(task, blind_states=300)
+    assert r.config["phase"] == "blind-continued after lmcut after blind"
+    assert "had not finished after its 0.0 s trial: blind continued" in r.stats.extra["phase_switch"]
+    assert [p["name"] for p in r.stats.extra["phases"]] == ["blind", "lmcut", "blind-continued"]
+    assert r.stats.expanded == sum(p["expanded"] for p in r.stats.extra["phases"])
+    assert r.stats.extra["blind_phase_expanded"] == r.stats.extra["phases"][0]["expanded"]
+    assert r.status is Status.SOLVED_OPTIMALLY and r.plan.cost == optimal_cost(dom, prob)
+    assert_valid(dom, prob, task, r)
+
+
 def test_task_subgroup_keeps_matching_permutations():
     dom, prob = problem("gripper/p02.pddl")
     task = symmetric_instantiate(dom, prob)
