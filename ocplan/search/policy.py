@@ -28,7 +28,12 @@ Measured in-process on the 98 IPC problems (10 s each): phase 1 alone solves
 alone 97 (not grid p03); the most states phase 1 needed on a solved problem
 was about 13k (termes p04).  (``_lazy_default`` on a task with action costs
 uses hadd supporters from the start, in one phase: FF's layers count
-operators, not costs.)
+operators, not costs.)  Unit-cost tasks with at least ``LAMA_MIN_OPERATORS``
+operators (none of the 98; parking and tidybot of the satisficing set) get
+the lama search instead, in one phase (``_lama_default``): there an hFF call
+costs milliseconds and the phases above run out of time long before lama
+(hFF of hadd supporters, equal costs last in, first out, and lmcount, both
+with negative conditions as complement facts) finds its plan.
 
 **Default with action costs** (``solve_anytime``; any cost other than 1), an
 anytime loop as in LAMA: costs mislead hadd-based hFF (parcprinter p01: h(init)
@@ -114,6 +119,14 @@ LMCUT_SAMPLE_SECONDS = 1.0
 #: alone, never an order of magnitude.
 LMCUT_TRIAL_FACTOR = 3.0
 LMCUT_TRIAL_MIN_S = 5.0
+#: Unit-cost tasks with at least this many operators get the lama search
+#: (``_lama_default``) instead of ``_lazy_default``: there one hFF call costs
+#: milliseconds, and lama's landmarks and relaxed plans need far fewer of them
+#: (parking and tidybot of the sat set: 6/6 solved at 30 s against 1/6;
+#: bench/baseline-sat.md).  The biggest unit-cost task of the 98 IPC
+#: problems (grid p04) has 10,382 operators, parking and tidybot 23,958 to
+#: 31,104: the IPC problems keep ``_lazy_default``.
+LAMA_MIN_OPERATORS = 20_000
 #: The anytime default on tasks with action costs (``solve_anytime``): the
 #: costs the first iteration plans with ("one": unit costs, "plusone": cost +
 #: 1), the costs of the heuristic of the improving iterations, and their weights.
@@ -169,9 +182,22 @@ def solve_default(task: GroundTask, time_limit: float | None = None,
     ``solve_anytime`` (its first iteration is ``_lazy_default`` on the task
     with unit costs)."""
     if task.unit_cost:
+        if len(task.operators) >= LAMA_MIN_OPERATORS:
+            return _lama_default(task, time_limit, memory_limit_mb, progress)
         return _lazy_default(task, time_limit, memory_limit_mb, progress, ff_phase_states)
     return solve_anytime(task, time_limit, memory_limit_mb, progress, ff_phase_states,
                          improve_states)
+
+
+def _lama_default(task: GroundTask, time_limit: float | None = None,
+                  memory_limit_mb: float | None = None,
+                  progress: ProgressCallback | None = None) -> SearchResult:
+    """The lama search with lama-first's hFF (``registry._lama_first``), the
+    default on big unit-cost tasks (``LAMA_MIN_OPERATORS``)."""
+    result = run_search(task, "lama_first", None, None, None, time_limit, memory_limit_mb,
+                        progress, DEFAULT_PROGRESS_INTERVAL, None)
+    result.config.update(search="lama", heuristic="hff+lmcount", preferred=True)
+    return _one_phase(result, "lama")
 
 
 def _lazy_default(task: GroundTask, time_limit: float | None = None,

@@ -98,17 +98,39 @@ def _lazy_gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
 
 def _lama(task, h, budget, weight, preferred, successors) -> SearchResult:
     # LAMA's first iteration: lazy GBFS with the named heuristic (hFF by
-    # default, on unit costs as lama-first's) and lmcount (unit counts) in
-    # alternating open lists, preferred operators of both, boost 1000
-    # (ocplan.search.lazy.lazy_alternation_search).
+    # default, on unit costs as lama-first's; FF's relaxed plans) and lmcount
+    # (unit counts) in alternating open lists, preferred operators of both,
+    # boost 1000 (ocplan.search.lazy.lazy_alternation_search).
+    if isinstance(h, HFFHeuristic) and not task.unit_cost:
+        # As lama-first (cost_type=one): hFF on unit costs, FF's relaxed plans.
+        h = HFFHeuristic(_unit_costs(task))
+    return _alternation(task, h, budget, preferred, successors)
+
+
+def _lama_first(task, h, budget, weight, preferred, successors) -> SearchResult:
+    # The lama search with Fast Downward lama-first's hFF instead (the
+    # default policy's on big unit-cost tasks, ocplan.search.policy): relaxed
+    # plans of hadd best supporters on unit costs, facts of equal cost taken
+    # last in, first out, negative conditions as complement facts.  On parking
+    # and tidybot it needs a tenth of the evaluations of FF's relaxed plans
+    # (or of hadd's first in, first out); on data-network p01 and floortile
+    # p01 FF's do better (bench/baseline-sat.md).
+    if isinstance(h, HFFHeuristic):
+        h = HFFHeuristic(_unit_costs(task), variant="hadd", negation=True, lifo=True)
+    return _alternation(task, h, budget, preferred, successors)
+
+
+def _unit_costs(task):
+    if task.unit_cost:
+        return task
+    return task.replace(operators=tuple(o.replace(cost=1) for o in task.operators),
+                        unit_cost=True)
+
+
+def _alternation(task, h, budget, preferred, successors) -> SearchResult:
     from ocplan.search.lazy import lazy_alternation_search
 
     start = time.perf_counter()
-    if isinstance(h, HFFHeuristic) and not task.unit_cost:
-        # As lama-first (cost_type=one): hFF on unit costs, FF's relaxed plans.
-        unit = task.replace(operators=tuple(o.replace(cost=1) for o in task.operators),
-                            unit_cost=True)
-        h = HFFHeuristic(unit)
     heuristics = [h] if isinstance(h, LandmarkCountHeuristic) else [h, LandmarkCountHeuristic(task)]
     graph = heuristics[-1].graph
     setup = time.perf_counter() - start
@@ -184,6 +206,14 @@ SEARCHES: dict[str, SearchSpec] = {
     )
 }
 
+#: Searches only the policies run (ocplan.search.policy), not offered by name.
+INTERNAL_SEARCHES: dict[str, SearchSpec] = {
+    "lama_first": SearchSpec("lama_first", _lama_first,
+                             "lama with lama-first's hFF (hadd supporters, ties last in first "
+                             "out, negative conditions as facts)", True, "hff", "never",
+                             default_preferred=True),
+}
+
 #: The search ``solve_task`` runs when none is named, and the one of the
 #: default policy (ocplan.search.policy): lazy GBFS, satisficing and fast.
 DEFAULT_SEARCH = "lazy_gbfs"
@@ -230,7 +260,7 @@ def run_search(task: GroundTask, search: str, heuristic: str | None, weight: flo
     """``solve_task`` for the policies (ocplan.search.policy), every argument
     given: a ``max_states`` cap ends the search with the internal
     ``Status.STATE_LIMIT``, on which a policy starts its next phase."""
-    spec = SEARCHES.get(search)
+    spec = SEARCHES.get(search) or INTERNAL_SEARCHES.get(search)
     if spec is None:
         raise InputError(f"unknown search {search!r}; valid searches: {_names(SEARCHES)}")
     if heuristic is not None and heuristic not in HEURISTICS:

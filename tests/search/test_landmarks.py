@@ -38,17 +38,19 @@ def successors(task, s):
     return [(o, task.apply(s, o)) for o in range(len(task.operators)) if task.applicable(s, o)]
 
 
-def avoiding(task, forbidden: int, limit: int = 200_000):
+def avoiding(task, forbidden: int, limit: int = 200_000, lift=None):
     """States reachable from the initial state through states with none of
-    the facts of ``forbidden`` (a mask), or None when the initial state has one."""
-    if task.init & forbidden:
+    the facts of ``forbidden`` (a mask; of the lifted states with ``lift``,
+    ocplan.search.heuristics.negation), or None when the initial state has one."""
+    lift = lift or (lambda s: s)
+    if lift(task.init) & forbidden:
         return None
     seen = {task.init}
     stack = [task.init]
     while stack:
         s = stack.pop()
         for _, t in successors(task, s):
-            if not t & forbidden and t not in seen:
+            if not lift(t) & forbidden and t not in seen:
                 seen.add(t)
                 stack.append(t)
         assert len(seen) < limit, "state space too large for the brute-force check"
@@ -56,30 +58,34 @@ def avoiding(task, forbidden: int, limit: int = 200_000):
 
 
 def check_graph(task, graph: LandmarkGraph):
-    """Every landmark, natural and greedy-necessary ordering holds on every path."""
+    """Every landmark, natural and greedy-necessary ordering holds on every path
+    (landmarks are facts of the graph's view: the task's, and the complements
+    of negated facts)."""
+    lift = graph.lift or (lambda s: s)
+    view = graph.lifted_task
     for f in graph.landmarks:
-        states = avoiding(task, 1 << f)
+        states = avoiding(task, 1 << f, lift=lift)
         if states is None:
             continue
         assert not any(task.is_goal(s) for s in states), f"fact {f} is no landmark"
         # and the relaxed task without f's achievers does not reach the goal
-        reached = graph._reach_without(task.n_facts, bits(task.init), f)
-        assert not all(reached[g] for g in task.goal)
+        reached = graph._reach_without(view.n_facts, bits(view.init), f)
+        assert not all(reached[g] for g in view.goal)
     for q, p in graph.natural:
         # q true strictly before p: from states that never held q or p, no step reaches p.
-        states = avoiding(task, (1 << q) | (1 << p))
+        states = avoiding(task, (1 << q) | (1 << p), lift=lift)
         if states is None:
             continue
         for s in states:
-            assert not any(t >> p & 1 for _, t in successors(task, s)), (q, p)
+            assert not any(lift(t) >> p & 1 for _, t in successors(task, s)), (q, p)
     for p, l in graph.greedy_necessary:
         # p true right before l first becomes true.
-        states = avoiding(task, 1 << l)
+        states = avoiding(task, 1 << l, lift=lift)
         if states is None:
             continue
         for s in states:
-            if any(t >> l & 1 for _, t in successors(task, s)):
-                assert s >> p & 1, (p, l)
+            if any(lift(t) >> l & 1 for _, t in successors(task, s)):
+                assert lift(s) >> p & 1, (p, l)
 
 
 def solvable_random_tasks(n):

@@ -89,11 +89,12 @@ def small_costs(rt: RelaxedTask) -> bool:
             and all(isinstance(c, int) for c in rt.costs))
 
 
-def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
+def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, lifo: bool = False):
     """The exploration for sums (hadd, hFF's best supporters): the bucket queue
-    where ``small_costs``, else the heap (``heap_sum_exploration``)."""
+    where ``small_costs``, else the heap (``heap_sum_exploration``).
+    ``lifo``: facts of equal cost leave the bucket queue last in, first out."""
     if small_costs(rt):
-        return bucket_exploration(rt, finish)
+        return bucket_exploration(rt, finish, lifo)
     return heap_sum_exploration(rt, finish, supporters)
 
 
@@ -248,14 +249,22 @@ def overflow_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list,
     return todo
 
 
-def bucket_exploration(rt: RelaxedTask, finish):
+def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False):
     """``state -> finish(...)`` by Dijkstra for sums on a bucket queue (one
     list per integer cost below ``BUCKET_LIMIT``, kept between calls), best
     supporters recorded.  Costs from ``BUCKET_LIMIT`` on go to a heap of
-    ``cost << shift | fact`` ints, processed after the buckets."""
+    ``cost << shift | fact`` ints, processed after the buckets.
+
+    Facts of equal cost leave first in, first out, or with ``lifo`` last in,
+    first out (as Fast Downward's bucket queue): the hadd values are the same,
+    the best supporters among those of equal cost differ, and so do the
+    relaxed plans; the lama search's hFF uses ``lifo``
+    (``ocplan.search.registry``)."""
     goals, n_goals = rt.goals, len(rt.goals)
     if not n_goals:
         return _constant(finish.empty)
+    if lifo:
+        return _lifo_bucket_exploration(rt, finish)
     cbits = rt.count_bits
 
     def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
@@ -311,6 +320,81 @@ def bucket_exploration(rt: RelaxedTask, finish):
                                 else:
                                     heappush(overflow, (oc << shift) | a)
             bk[c].clear()
+            c += 1
+        for k in range(c, top + 1):
+            bk[k].clear()
+        if overflow and todo:  # costs >= limit: on a heap
+            todo = overflow_phase(rt, overflow, todo, dist, packed, sup)
+        if todo:
+            return unreachable
+        return finish(goals, sup, pre, costs, dist)
+
+    return explore
+
+
+def _lifo_bucket_exploration(rt: RelaxedTask, finish):
+    """``bucket_exploration`` with last in, first out buckets."""
+    # Own loop: the other one iterates over a bucket, this one pops from it;
+    # one shared loop would test the order per fact.
+    goals, n_goals = rt.goals, len(rt.goals)
+    cbits = rt.count_bits
+
+    def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
+                packed0=list(rt.pre_count), cbits=cbits, cmask=(1 << cbits) - 1,
+                pre_of=rt.pre_of, pre=rt.pre, adds=rt.adds, costs=rt.costs,
+                no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals,
+                n_goals=n_goals, sup=[-1] * rt.n_facts,
+                bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
+                shift=rt.shift, rt=rt, overflow_phase=overflow_phase, heappush=heappush,
+                finish=finish, unreachable=finish.unreachable):
+        facts = decode(state)
+        dist = inf_dist[:]
+        packed = packed0[:]
+        for f in facts:
+            dist[f] = 0
+            sup[f] = -1
+        bk[0] += facts
+        top = 0
+        overflow: list[int] = []
+        for o in no_pre:
+            c = costs[o]  # at most BUCKET_MAX_COST, below limit: to a bucket
+            for a in adds[o]:
+                if c < dist[a]:
+                    dist[a] = c
+                    sup[a] = o
+                    bk[c].append(a)
+            if c > top:
+                top = c
+        todo = n_goals
+        c = 0
+        while c <= top and todo:
+            bucket = bk[c]
+            pop = bucket.pop
+            while bucket:  # last in, first out; also facts appended meanwhile
+                f = pop()
+                if dist[f] < c:
+                    continue  # reached more cheaply since it was queued here
+                if is_goal[f]:
+                    todo -= 1
+                    if not todo:
+                        break
+                inc = (c << cbits) - 1
+                for o in pre_of[f]:
+                    v = packed[o] + inc
+                    packed[o] = v
+                    if not v & cmask:
+                        oc = (v >> cbits) + costs[o]
+                        for a in adds[o]:
+                            if oc < dist[a]:
+                                dist[a] = oc
+                                sup[a] = o
+                                if oc < limit:
+                                    bk[oc].append(a)
+                                    if oc > top:
+                                        top = oc
+                                else:
+                                    heappush(overflow, (oc << shift) | a)
+            bucket.clear()
             c += 1
         for k in range(c, top + 1):
             bk[k].clear()

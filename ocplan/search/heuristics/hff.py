@@ -19,6 +19,7 @@ from __future__ import annotations
 from ocplan.search.heuristics.base import INF, Heuristic, preferred_in_task, relaxed_view
 from ocplan.search.heuristics.dijkstra import relaxed_plan, sum_exploration
 from ocplan.search.heuristics.layers import layer_builder
+from ocplan.search.heuristics.negation import lifted, negation_view
 from ocplan.search.heuristics.relaxed_task import RelaxedTask, applicable_in
 from ocplan.task.strips import GroundTask
 
@@ -212,14 +213,22 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
 
 class HFFHeuristic(Heuristic):
     """hFF; ``variant`` "difficulty" (unit costs) or "hadd" (see the module);
-    ``plan_function``: ``state -> (h, relaxed plan operator ids)``."""
+    ``plan_function``: ``state -> (h, relaxed plan operator ids)``.
+    ``negation``: negative conditions as complement facts
+    (``ocplan.search.heuristics.negation``); ``lifo``: the hadd variant's
+    exploration takes facts of equal cost last in, first out
+    (``dijkstra.bucket_exploration``)."""
 
     name = "hff"
     preferred_operators = True
     VARIANTS = ("difficulty", "hadd")
 
-    def __init__(self, task: GroundTask, variant: str | None = None) -> None:
+    def __init__(self, task: GroundTask, variant: str | None = None,
+                 negation: bool = False, lifo: bool = False) -> None:
         super().__init__(task)
+        lift = None
+        if negation:  # negative conditions as complement facts (heuristics.negation)
+            task, lift = negation_view(task)
         task, owner = relaxed_view(task)
         rt = RelaxedTask(task)
         if variant is None:
@@ -243,7 +252,7 @@ class HFFHeuristic(Heuristic):
                 h, _, preferred = full(state)
                 return h, preferred
         else:
-            plan_fn = sum_exploration(rt, relaxed_plan)
+            plan_fn = sum_exploration(rt, relaxed_plan, lifo=lifo)
 
             def hff(state, plan_fn=plan_fn):
                 return plan_fn(state)[0]
@@ -252,6 +261,6 @@ class HFFHeuristic(Heuristic):
                 h, plan = plan_fn(state)
                 return h, applicable_in(plan, state, pre_mask)
 
-        self.plan_function = plan_fn
-        self.function = hff
-        self.preferred_function = preferred_in_task(hff_preferred, owner)
+        self.plan_function = lifted(plan_fn, lift)
+        self.function = lifted(hff, lift)
+        self.preferred_function = lifted(preferred_in_task(hff_preferred, owner), lift)

@@ -41,6 +41,7 @@ from __future__ import annotations
 import time
 
 from ocplan.search.heuristics.base import INF, Heuristic, relaxed_view
+from ocplan.search.heuristics.negation import lifted, negation_view
 from ocplan.task.strips import GroundTask, bits
 
 #: Seconds the landmark generation may take before it stops (keeping what is
@@ -59,9 +60,14 @@ class LandmarkGraph:
     view's operators adding ``f``."""
 
     def __init__(self, task: GroundTask, seconds: float = GENERATION_SECONDS,
-                 use_hm1: bool = True, use_backchaining: bool = True) -> None:
+                 use_hm1: bool = True, use_backchaining: bool = True,
+                 negation: bool = True) -> None:
         start = time.perf_counter()
         deadline = start + seconds
+        self.lift = None
+        if negation:  # negative conditions as complement facts (heuristics.negation)
+            task, self.lift = negation_view(task)
+        self.lifted_task = task
         view, owner = relaxed_view(task)
         self.view, self.owner = view, owner
         n = view.n_facts
@@ -161,34 +167,40 @@ class LandmarkGraph:
                 if missing[o] == 0 and not queued[o]:
                     queue.append(o)
                     queued[o] = 1
+        # Rounds in breadth-first order (each round the operators queued by the
+        # one before): labels then shrink along the relaxed layers, as hmax
+        # grows, and few operators are evaluated again; depth-first order
+        # re-evaluates many times as often.
         steps = 0
         while queue:
-            steps += 1
-            if not steps & 1023 and time.perf_counter() > deadline:
-                return None
-            o = queue.pop()
-            queued[o] = 0
-            lo = 0
-            for q in pre[o]:
-                lo |= labels[q]
-            for f in adds[o]:
-                old = labels[f]
-                new = lo | (1 << f)
-                if old is not None:
-                    new &= old
-                    if new == old:
-                        continue
-                labels[f] = new
-                for o2 in pre_of[f]:
-                    if old is None:
-                        missing[o2] -= 1
-                        if missing[o2]:
+            current, queue = queue, []
+            push = queue.append
+            for o in current:
+                steps += 1
+                if not steps & 1023 and time.perf_counter() > deadline:
+                    return None
+                queued[o] = 0
+                lo = 0
+                for q in pre[o]:
+                    lo |= labels[q]
+                for f in adds[o]:
+                    old = labels[f]
+                    new = lo | (1 << f)
+                    if old is not None:
+                        new &= old
+                        if new == old:
                             continue
-                    elif missing[o2]:
-                        continue
-                    if not queued[o2]:
-                        queue.append(o2)
-                        queued[o2] = 1
+                    labels[f] = new
+                    for o2 in pre_of[f]:
+                        if old is None:
+                            missing[o2] -= 1
+                            if missing[o2]:
+                                continue
+                        elif missing[o2]:
+                            continue
+                        if not queued[o2]:
+                            push(o2)
+                            queued[o2] = 1
         return labels
 
     def _reach_without(self, n: int, init_facts: list[int], fact: int) -> bytearray:
@@ -250,6 +262,9 @@ class LandmarkCountHeuristic(Heuristic):
         lm = graph.mask
         parents = graph.parents
         gn_children = graph.gn_children
+        lift = graph.lift
+        if lift is not None:  # states are lifted to the graph's view; goals are its
+            task = graph.lifted_task
         gm, gneg = task.goal_mask, task.goal_neg_mask
         gn_parent_mask = 0
         for f in graph.landmarks:
@@ -346,9 +361,16 @@ class LandmarkCountHeuristic(Heuristic):
             h = value(state, acc)
             return h, ([] if h == INF or not h else preferred(state, acc))
 
+        if lift is not None:
+            def transition(parent_id, op, state, state_id, inner=transition, lift=lift):
+                return inner(parent_id, op, lift(state), state_id)
+
+            def root(state, state_id, inner=root, lift=lift):
+                return inner(lift(state), state_id)
+
         self.value_function = value
         self.progress_function = progress
         self.transition_function = transition
         self.root_function = root
-        self.function = lmcount
-        self.preferred_function = lmcount_preferred
+        self.function = lifted(lmcount, lift)
+        self.preferred_function = lifted(lmcount_preferred, lift)
