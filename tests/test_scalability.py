@@ -151,7 +151,7 @@ def test_paired_ratios_and_the_signed_rank_test():
     assert summarize(rows)["encodings"]["oc"]["optimal"] == 12
 
 
-def test_scenes_one_encoding_did_not_solve_count_at_their_limit():
+def test_scenes_one_encoding_did_not_solve_count_at_their_limit(tmp_path):
     from ocplan.experiments.analysis import summarize, summary_markdown, summary_table
 
     rows = []
@@ -176,6 +176,12 @@ def test_scenes_one_encoding_did_not_solve_count_at_their_limit():
     assert c["time"]["wilcoxon_p"] == float(f"{wilcoxon(logs).pvalue:.3g}") < 0.05
     assert "oc only: 0, hybrid only: 6" in summary_markdown(s, rows, "t", "optimal")
     assert "hybrid only 6): median 6.0" in summary_table(s)
+    from ocplan.experiments.analysis import plot_paired, plot_time_vs_length
+
+    unsolved_oc = [r for r in rows if r["encoding"] == "hybrid" or r["plan_length"] == ""]
+    plot_paired(unsolved_oc, tmp_path / "paired.png")  # oc solved none: no pair solved in both
+    plot_time_vs_length([r for r in rows if r["plan_length"] == ""], tmp_path / "length.png")  # nothing solved
+    assert (tmp_path / "paired.png").stat().st_size > 0 and (tmp_path / "length.png").stat().st_size > 0
     everything_solved = [r for r in rows if r["encoding"] == "hybrid"]
     assert "censored" not in summarize(everything_solved + [dict(r, encoding="oc") for r in everything_solved])
 

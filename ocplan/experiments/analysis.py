@@ -231,7 +231,8 @@ def plot_time_vs_length(rows: Iterable[dict[str, Any]], path: Path, title: str =
         med = sorted(table[enc].items())
         ax.plot([n + offsets[enc] for n, _ in med], [_median(t) for _, t in med], color=style["color"],
                 linewidth=1.2, alpha=0.8, label="median per length")
-    ax.set_yscale("log")
+    if any(t > 0 for times in table.values() for ts in times.values() for t in ts):
+        ax.set_yscale("log")  # (an empty axis cannot be)
     ax.set_xlabel("plan length (steps)")
     ax.set_ylabel("computation time (s)")
     if title:
@@ -244,26 +245,40 @@ def plot_time_vs_length(rows: Iterable[dict[str, Any]], path: Path, title: str =
 
 
 def plot_paired(rows: Iterable[dict[str, Any]], path: Path, title: str = "") -> None:
-    """Per instance solved in both: hybrid time (x) against oc time (y), log axes;
-    below the diagonal oc was faster."""
+    """Per instance: hybrid time (x) against oc time (y), log axes; below the
+    diagonal oc was faster.  An instance one encoding did not solve is drawn at
+    the time its limit stopped it, as a triangle pointing where its real time lies."""
     plt = _pyplot()
-    pairs = paired_rows(rows)
+    rows = list(rows)
+    both = paired_rows(rows)
+    one = [(o, h) for o, h in censored_rows(rows) if not (_solved(o) and _solved(h))]
     fig, ax = plt.subplots(figsize=(4.8, 4.6), dpi=120)
-    xs = [float(h["total_s"]) for _, h in pairs]
-    ys = [float(o["total_s"]) for o, _ in pairs]
+    point = lambda pairs: ([float(h["total_s"]) for _, h in pairs], [float(o["total_s"]) for o, _ in pairs])  # noqa: E731
+    xs, ys = point(both)
     faster = sum(y < x for x, y in zip(xs, ys))
-    ax.scatter(xs, ys, s=12, alpha=0.5, color="tab:purple", edgecolors="none")
-    if xs:
-        lo, hi = min(xs + ys) * 0.8, max(xs + ys) * 1.25
+    ax.scatter(xs, ys, s=12, alpha=0.5, color="tab:purple", edgecolors="none", label="solved in both")
+    oc_unsolved = [(o, h) for o, h in one if not _solved(o)]
+    hybrid_unsolved = [(o, h) for o, h in one if not _solved(h)]
+    for pairs, marker, label in ((oc_unsolved, "^", "oc stopped by its limit"),
+                                 (hybrid_unsolved, ">", "hybrid stopped by its limit")):
+        if pairs:
+            ax.scatter(*point(pairs), s=22, marker=marker, color="tab:orange", label=label)
+    everything = xs + ys + [v for pairs in (oc_unsolved, hybrid_unsolved) for part in point(pairs) for v in part]
+    everything = [v for v in everything if v > 0]
+    if everything:
+        lo, hi = min(everything) * 0.8, max(everything) * 1.25
         ax.plot([lo, hi], [lo, hi], color="grey", linewidth=1, linestyle="--")
         ax.set_xlim(lo, hi)
         ax.set_ylim(lo, hi)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
     ax.set_xlabel("hybrid encoding: time (s)")
     ax.set_ylabel("object-centered encoding: time (s)")
-    ax.set_title((title + "\n" if title else "") + f"oc faster on {faster} of {len(pairs)} (below the diagonal)",
-                 fontsize=8)
+    caption = f"oc faster on {faster} of {len(both)} solved in both (below the diagonal)"
+    if one:
+        caption += f"\nsolved by one only: hybrid {len(oc_unsolved)}, oc {len(hybrid_unsolved)}"
+        ax.legend(fontsize=7, loc="upper left")
+    ax.set_title((title + "\n" if title else "") + caption, fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
