@@ -152,7 +152,7 @@ def scalability_section(folder: Path, sample: int, base: Path) -> tuple[list[Cla
              "| encoding | solved | valid | proven optimal | ground operators | median plan length "
              "| median expanded | median total s | mean total s |", "|---|---|---|---|---|---|---|---|---|"]
     for name in ("oc", "hybrid"):
-        e = enc[name]
+        e = {k: "-" if isinstance(v, float) and math.isnan(v) else v for k, v in enc[name].items()}  # none solved
         lines.append(f"| {name} | {e['solved']}/{e['instances']} | {e['valid']} | {e['optimal']} | {e['operators']} "
                      f"| {e['median_plan_length']} | {e['median_expanded']} | {e['median_total_s']} "
                      f"| {e['mean_total_s']} |")
@@ -316,8 +316,8 @@ def _ranges_label(features: Mapping[str, Any]) -> str:
     groups = [ranges[0], ranges[3], ranges[6]]
     if list(ranges) != [g for g in groups for _ in range(3)]:
         return ", ".join(f"{r:g}" for r in ranges)
-    angle = groups[1] / math.pi
-    angle_text = f"{angle:g} pi" if abs(angle - round(angle, 3)) < 1e-9 else f"{groups[1]:g}"
+    turns = round(groups[1] / math.pi * 4) / 4  # 8 pi given as 25.132741 is 8 pi
+    angle_text = f"{turns:g} pi" if abs(groups[1] - turns * math.pi) < 1e-5 else f"{groups[1]:g}"
     return f"{groups[0]:g}, {angle_text}, {groups[2]:g}"
 
 
