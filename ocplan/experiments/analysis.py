@@ -43,26 +43,28 @@ def _true(value: Any) -> bool:
     return value in (True, "True")
 
 
-def paired_rows(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
-    """(oc row, hybrid row) of every instance solved in both encodings, by instance."""
+def _encodings_by_instance(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
+    """(oc row, hybrid row) of every instance that has both, by instance."""
     by_instance: dict[int, dict[str, dict]] = {}
     for r in rows:
         by_instance.setdefault(int(r["instance"]), {})[r["encoding"]] = r
-    return [(p["oc"], p["hybrid"]) for _, p in sorted(by_instance.items())
-            if "oc" in p and "hybrid" in p and _solved(p["oc"]) and _solved(p["hybrid"])]
+    return [(p["oc"], p["hybrid"]) for _, p in sorted(by_instance.items()) if "oc" in p and "hybrid" in p]
+
+
+def paired_rows(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
+    """(oc row, hybrid row) of every instance solved in both encodings, by instance."""
+    return [(o, h) for o, h in _encodings_by_instance(rows) if _solved(o) and _solved(h)]
 
 
 def censored_rows(rows: Iterable[dict[str, Any]]) -> list[tuple[dict, dict]]:
     """(oc row, hybrid row) of every instance solved in at least one encoding,
     the other stopped by its limit (a timeout or the memory limit, not a crash):
     its time is when it stopped, a lower bound of its real time."""
-    by_instance: dict[int, dict[str, dict]] = {}
-    for r in rows:
-        by_instance.setdefault(int(r["instance"]), {})[r["encoding"]] = r
-    stopped = lambda r: _solved(r) or (r.get("status") != "crashed" and float(r["total_s"]) > 0)  # noqa: E731
-    return [(p["oc"], p["hybrid"]) for _, p in sorted(by_instance.items())
-            if "oc" in p and "hybrid" in p and (_solved(p["oc"]) or _solved(p["hybrid"]))
-            and stopped(p["oc"]) and stopped(p["hybrid"])]
+    def stopped(r: dict) -> bool:
+        return _solved(r) or (r.get("status") != "crashed" and float(r["total_s"]) > 0)
+
+    return [(o, h) for o, h in _encodings_by_instance(rows)
+            if (_solved(o) or _solved(h)) and stopped(o) and stopped(h)]
 
 
 def paired_ratio(pairs: Sequence[tuple[dict, dict]], column: str) -> dict[str, Any]:
