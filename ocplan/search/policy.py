@@ -134,7 +134,8 @@ FIRST_COST_VIEW = "one"
 #: The first iteration's search: "lama" (lazy GBFS alternating hFF and
 #: lmcount, ``ocplan.search.lazy.lazy_alternation_search``) or "default"
 #: (``_lazy_default``).  On the sat set (bench/baseline-sat.md, 30 s) the
-#: loop solves 49/60 with "lama" first, 44/60 with "default" first.
+#: loop solves 49/60 with "lama" first, 44/60 with "default" first (the
+#: default as a whole 54/60 since big unit-cost tasks run lama, ``LAMA_MIN_OPERATORS``).
 FIRST_SEARCH = "lama"
 IMPROVE_COST_VIEW = "plusone"
 IMPROVE_WEIGHTS = (5, 3, 2, 1)

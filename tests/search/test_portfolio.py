@@ -82,4 +82,9 @@ def test_the_state_cap_status_stays_inside_the_policies(monkeypatch):
     monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)  # blind first, capped
     capped = [solve_default(task, time_limit=0.2, ff_phase_states=50),
               policy.solve_optimal(task, time_limit=0.2, blind_states=50)]
-    assert all(r.status is Status.TIMEOUT for r in capped)
+    # Both hit their first phase's cap and went on; the internal status never
+    # leaves.  (The optimal policy's LM-cut trial and the blind search after it
+    # may prove this small task's optimum within the limit.)
+    assert all(len(r.stats.extra["phases"]) >= 2 for r in capped)
+    assert capped[0].status is Status.TIMEOUT
+    assert capped[1].status in (Status.TIMEOUT, Status.SOLVED_OPTIMALLY)
