@@ -126,8 +126,8 @@ def main() -> int:
 
     by_label = dict(runs)
     lines = ["# Dask speed-up of `ocplan experiment scalability`", "",
-             f"`OCPLAN_VENV={VENV} python bench/dask_speedup.py --instances {args.instances} --blocks {args.blocks}`"
-             f"{' --skip-local' if args.skip_local else ''}", "",
+             f"`OCPLAN_VENV={VENV} python bench/dask_speedup.py --instances {args.instances} --blocks {args.blocks}"
+             f"{' --skip-local' if args.skip_local else ''}`", "",
              f"- {machine}; ocplan code: {code_version()}",
              f"- {args.instances} instances x 2 encodings, the default configuration; whole-run wall time of "
              "the command, the cluster (scheduler + workers on loopback, 1 thread each) started before it; "

@@ -119,16 +119,36 @@ def _run_dask(fn, jobs, on_result, scheduler: str | None) -> None:
     except (OSError, TimeoutError) as e:
         raise InputError(f"cannot reach the Dask scheduler: {e}", source=address) from None
     try:
-        futures = client.map(fn, list(jobs), retries=MAX_ATTEMPTS - 1, pure=False)
-        index = {future.key: i for i, future in enumerate(futures)}
-        for future in as_completed(futures):
-            job = jobs[index[future.key]]
+        # As many jobs in flight as the cluster has threads, the next submitted
+        # when one ends (as the local pool hands them out): with every job
+        # submitted at once the scheduler hands some out ahead, and the run can
+        # end with one worker busy on its queue while the others are idle (40
+        # 4-block instances on 2 workers: 1.80x over 1 worker that way).
+        todo = iter(jobs)
+        job_of: dict[str, Any] = {}
+        running = as_completed()
+
+        def top_up() -> None:
+            # asked again each time: workers may join or leave during the run
+            slots = max(1, sum(client.nthreads().values()))
+            while len(job_of) < slots:
+                job = next(todo, None)
+                if job is None:
+                    return
+                future = client.submit(fn, job, retries=MAX_ATTEMPTS - 1, pure=False)
+                job_of[future.key] = job
+                running.add(future)
+
+        top_up()
+        for future in running:
+            job = job_of.pop(future.key)
             try:
                 result = future.result()
             except Exception as e:  # a KilledWorker after the retries, or the job's own error
                 if type(e).__name__ != "KilledWorker":
                     raise
                 result = Crashed(f"the Dask worker died in each of {MAX_ATTEMPTS} attempts")
+            top_up()
             on_result(job, result)
     finally:
         client.close()
