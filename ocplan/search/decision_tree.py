@@ -114,5 +114,23 @@ def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[
     out.append(f"    return {result}")
     source = "\n".join(out) + "\n"
     namespace: dict = {}
-    exec(compile(source, f"<ocplan {name} tree>", "exec"), namespace)
+    exec(_compiled(source, name), namespace)
     return source, namespace[name]
+
+
+# Compiled code by source text, the most recent few: tasks that differ only in
+# their initial state (the stacking experiment's hundreds of scenes of one size)
+# give the same trees, and compiling one costs about as much as building it
+# (0.5 s of 1.2 s for a 4-block oc task's relaxed step).
+_CODE_CACHE: dict[str, object] = {}
+_CODE_CACHE_SIZE = 4
+
+
+def _compiled(source: str, name: str):
+    code = _CODE_CACHE.pop(source, None)
+    if code is None:
+        code = compile(source, f"<ocplan {name} tree>", "exec")
+        while len(_CODE_CACHE) >= _CODE_CACHE_SIZE:
+            del _CODE_CACHE[next(iter(_CODE_CACHE))]  # the oldest
+    _CODE_CACHE[source] = code  # (re)inserted as the newest
+    return code
