@@ -7,6 +7,13 @@ bounds such a block with an interval timer: when it expires, ``OutOfTime`` is
 raised wherever the block is.  It needs SIGALRM and the main thread (where
 Python delivers signals); elsewhere (Windows, a worker thread) the block runs
 unbounded, as before.  The previous SIGALRM handler and timer are restored.
+
+The timer repeats every ``REPEAT_S`` after it first expires: an exception
+raised where Python cannot pass it on (a ``__del__`` or a weakref callback run
+by the garbage collector at that moment prints "Exception ignored" and drops
+it) would otherwise leave the block running unbounded.  A one-shot timer hung
+the test suite once this way (instantiation ran on after its 0.5 s, right
+after a test that had left Dask objects for the collector).
 """
 from __future__ import annotations
 
@@ -15,10 +22,14 @@ class OutOfTime(Exception):
     """The time limit of a ``time_limit`` block expired inside it."""
 
 
+REPEAT_S = 0.05
+
+
 class time_limit:
     def __init__(self, seconds: float | None) -> None:
         self.seconds = seconds
         self._old = None
+        self._active = False
 
     def __enter__(self) -> "time_limit":
         if self.seconds is None:
@@ -32,13 +43,16 @@ class time_limit:
             raise OutOfTime()
 
         def expire(signum, frame):
-            raise OutOfTime()
+            if self._active:
+                raise OutOfTime()
 
         self._old = signal.signal(signal.SIGALRM, expire)
-        signal.setitimer(signal.ITIMER_REAL, self.seconds)
+        self._active = True
+        signal.setitimer(signal.ITIMER_REAL, self.seconds, REPEAT_S)
         return self
 
     def __exit__(self, *exc) -> bool:
+        self._active = False
         if self._old is not None:
             import signal
 

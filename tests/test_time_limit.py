@@ -73,3 +73,20 @@ def test_a_search_stopped_by_the_backstop_keeps_its_counts(monkeypatch):
     stats = result.statistics
     assert (stats["expanded"], stats["generated"], stats["stopped_in"]) == (250, 750, "search")
     assert len(seen) == 3  # the caller's callback still gets every report
+
+
+def test_an_expiry_that_is_swallowed_comes_again():
+    """Python drops an exception raised inside a finalizer; the timer repeats,
+    so the block still ends."""
+    t = time.perf_counter()
+    with pytest.raises(OutOfTime):
+        with time_limit(0.1):
+            try:
+                while True:
+                    pass
+            except OutOfTime:
+                pass  # as "Exception ignored in __del__" would
+            while True:
+                pass
+    assert time.perf_counter() - t < 2.0
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
