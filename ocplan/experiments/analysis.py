@@ -181,6 +181,10 @@ def summary_markdown(summary: dict[str, Any], rows, title: str, configuration: s
     return "\n".join(lines) + "\n"
 
 
+def _wilcoxon_text(r: dict[str, Any]) -> str:
+    return f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
+
+
 def summary_table(summary: dict[str, Any]) -> str:
     """The terminal's final table: one line per encoding, then the paired ratios."""
     lines = [f"{'encoding':9} {'solved':>9} {'valid':>6} {'optimal':>8} {'median len':>10} "
@@ -192,16 +196,14 @@ def summary_table(summary: dict[str, Any]) -> str:
     if "paired" in summary:
         p = summary["paired"]
         for name, r in (("time", p["time"]), ("expanded", p["expanded"])):
-            test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
             lines.append(f"oc/hybrid {name}: median {r['median']} (quartiles {r['q1']}-{r['q3']}), "
-                         f"oc lower on {r['oc_lower']}/{r['n']}{test}")
+                         f"oc lower on {r['oc_lower']}/{r['n']}{_wilcoxon_text(r)}")
     if "censored" in summary:
         c = summary["censored"]
         r = c["time"]
-        test = f", Wilcoxon p = {r['wilcoxon_p']}" if "wilcoxon_p" in r else ""
         lines.append(f"oc/hybrid time, unsolved counted at their limit ({c['instances']} instances; solved by "
                      f"oc only {c['oc_only']}, hybrid only {c['hybrid_only']}): median {r['median']}, "
-                     f"oc lower on {r['oc_lower']}/{r['n']}{test}")
+                     f"oc lower on {r['oc_lower']}/{r['n']}{_wilcoxon_text(r)}")
     return "\n".join(lines)
 
 

@@ -261,9 +261,11 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     (ocplan.search.heuristics.base)."""
     start = time.perf_counter()
 
-    def astar(heuristic: str, max_states: int | None = None) -> SearchResult:
-        return run_search(task, OPTIMAL_SEARCH, heuristic, None, None,
-                          _remaining(time_limit, start), memory_limit_mb, progress,
+    def astar(heuristic: str, max_states: int | None = None, seconds: float | None = None) -> SearchResult:
+        """A* for the time left, or ``seconds`` of it."""
+        left = _remaining(time_limit, start)
+        limit = seconds if left is None else left if seconds is None else min(seconds, left)
+        return run_search(task, OPTIMAL_SEARCH, heuristic, None, None, limit, memory_limit_mb, progress,
                           DEFAULT_PROGRESS_INTERVAL, max_states)
 
     if task.is_adl:
@@ -300,8 +302,7 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         left = _remaining(time_limit, start)
         if left is not None:
             trial = min(trial, left / 2)
-        second = run_search(task, OPTIMAL_SEARCH, "lmcut", None, None, trial, memory_limit_mb, progress,
-                            DEFAULT_PROGRESS_INTERVAL, None)
+        second = astar("lmcut", seconds=trial)
         name = "lmcut"
         why = "LM-cut took over: " + why
         left = _remaining(time_limit, start)

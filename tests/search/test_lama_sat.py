@@ -18,21 +18,7 @@ from ocplan.search.heuristics.negation import negated_facts, negation_view
 from ocplan.search.heuristics.relaxation import HAddHeuristic
 from ocplan.search.registry import solve_task
 from ocplan.search.result import Status
-
-
-def reachable_states(task, limit=5000):
-    seen = {task.init}
-    stack = [task.init]
-    while stack:
-        s = stack.pop()
-        for o in range(len(task.operators)):
-            if task.applicable(s, o):
-                t = task.apply(s, o)
-                if t not in seen:
-                    seen.add(t)
-                    stack.append(t)
-        assert len(seen) < limit
-    return seen
+from search_reference import reachable_states
 
 
 def test_negation_view_lifts_states_and_keeps_operator_ids():
@@ -78,7 +64,7 @@ def test_negation_dead_ends_are_true_and_finer(seed):
 
 def _backward_reachable(task):
     """The reachable states from which a goal state is reachable."""
-    states = reachable_states(task)
+    states = set(reachable_states(task))
     good = {s for s in states if task.is_goal(s)}
     changed = True
     while changed:
