@@ -40,7 +40,8 @@ def literal_frequencies(literals: list[list[int]]) -> dict[int, int]:
 def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[str],
                  leaf: Callable[[list[int]], list[str]], deep: Callable[[int], list[str]],
                  result: str, key: Callable[[int], object] | None = None,
-                 epilogue: tuple[str, ...] = ()) -> tuple[str, Callable]:
+                 epilogue: tuple[str, ...] = (),
+                 guard: Callable[[list[int]], str | None] | None = None) -> tuple[str, Callable]:
     """Compile a decision tree over the items' literals to ``name(state)``.
 
     ``literals[i]`` are item i's conditions; ``leaf(items)`` gives the code run
@@ -104,6 +105,10 @@ def compile_tree(name: str, literals: list[list[int]], n_facts: int, init: list[
 
     def body(items: list[int], depth: int, indent: str) -> None:
         """The subtree under a test just emitted; drops the test if empty."""
+        if guard is not None:
+            cond = guard(items)
+            if cond:
+                out[-1] = f"{out[-1][:-1]} and {cond}:"
         mark = len(out)
         emit(items, depth + 1, indent)
         if len(out) == mark:

@@ -7,15 +7,35 @@ only when enough calls follow; most searches end after a few hundred.  So
 spent there reaches the rent (about the fast function's estimated build
 time), then builds the fast one.  Both give the same answers, only the speed
 differs, so timing decides nothing but speed: results never depend on it.
+
+A caller that can name everything the answers depend on (``memo``, e.g. a
+task's operators and goals, but not its initial state) gets the function
+chosen for an equal key earlier in the process at once, with no rent: the
+stacking experiment solves hundreds of scenes of one size, which differ only
+in their initial states.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from time import perf_counter
 
 
+# Functions chosen by ``memo`` key, the most recent few (each holds a task's
+# tables: the compiled tree of an 18,240-operator task is a few MiB).
+_CHOSEN: dict[Hashable, Callable] = {}
+_CHOSEN_SIZE = 4
+
+
+def _remember(key: Hashable, fn: Callable) -> None:
+    _CHOSEN.pop(key, None)
+    while len(_CHOSEN) >= _CHOSEN_SIZE:
+        del _CHOSEN[next(iter(_CHOSEN))]  # the oldest
+    _CHOSEN[key] = fn
+
+
 def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable], rent: float,
-                calibrate: int = 0, compile_after: int | None = None) -> Callable:
+                calibrate: int = 0, compile_after: int | None = None,
+                memo: Hashable | None = None) -> Callable:
     """A function ``x -> cheap(x)`` (``cheap = make_cheap()``) that switches to
     ``buy()``'s function.
 
@@ -24,10 +44,18 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
       buying, the next N calls run both, timed, and the faster one is kept;
     - ``compile_after=N`` (tests, fixed rules): no timing, buy after the N-th
       call; 0 buys at once and returns the fast function itself (``cheap``
-      is then never made).
+      is then never made);
+    - ``memo``: a hashable key of everything the answers depend on: once a
+      function is chosen for it, a later call with an equal key returns that
+      function at once (not with ``compile_after``).
     """
     if compile_after is not None and compile_after <= 0:
         return buy()
+    if compile_after is None and memo is not None:
+        known = _CHOSEN.get(memo)
+        if known is not None:
+            _remember(memo, known)  # now the most recent
+            return known
     cheap = make_cheap()
     chosen: list = [None]  # the function answering from now on, once decided
     if compile_after is not None:
@@ -46,12 +74,16 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
 
     spent = [0.0]
 
-    def decide(fast: Callable) -> Callable:
-        if not calibrate:
-            return fast
+    def choose(fn: Callable) -> None:
+        chosen[0] = fn
+        if memo is not None:
+            _remember(memo, fn)
+
+    def calibrating(fast: Callable) -> Callable:
+        """Answers by ``cheap``, times both, chooses after ``calibrate`` calls."""
         times = [0.0, 0.0, 0]  # seconds in cheap, seconds in fast, calls
 
-        def calibrating(x):
+        def timing_both(x):
             t0 = perf_counter()
             out = cheap(x)
             t1 = perf_counter()
@@ -60,10 +92,10 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
             times[1] += perf_counter() - t1
             times[2] += 1
             if times[2] >= calibrate:
-                chosen[0] = fast if times[1] < times[0] else cheap
+                choose(fast if times[1] < times[0] else cheap)
             return out
 
-        return calibrating
+        return timing_both
 
     def timed(x, chosen=chosen, spent=spent, cheap=cheap, perf_counter=perf_counter):
         f = chosen[0]
@@ -73,7 +105,10 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
         out = cheap(x)
         spent[0] += perf_counter() - t
         if spent[0] >= rent:
-            chosen[0] = decide(buy())
+            if calibrate:
+                chosen[0] = calibrating(buy())
+            else:
+                choose(buy())
         return out
 
     return timed

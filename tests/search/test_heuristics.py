@@ -187,22 +187,32 @@ def test_hff_bucket_queue_overflow_to_heap():
     assert (reached & task.goal_mask) == task.goal_mask
 
 
-def test_compiled_relaxed_step_equals_scanning():
+@pytest.mark.parametrize("guard_at_least", [1, 3, 16, 1 << 30])
+def test_compiled_relaxed_step_equals_scanning(guard_at_least, monkeypatch):
+    """The step's new facts are the scan's, with subtrees whose adds all hold
+    already skipped (guards on subtrees of 1, 3, 16 operators, or none)."""
+    from ocplan.search.heuristics import layers
     from ocplan.search.heuristics.layers import relaxed_step_function
     from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
+    monkeypatch.setattr(layers, "GUARD_AT_LEAST", guard_at_least)
     for seed in range(20):
         task = random_task(seed, n_facts=9, n_ops=25)
         rt = RelaxedTask(task)
         compiled = relaxed_step_function(task, rt, compile_after=1)
         indexed = relaxed_step_function(task, rt, compile_after=1 << 30)  # never compiles
+        skipped = False
         for s in range(1 << 9):
             expected = 0
             for o in range(len(task.operators)):
                 if (s & task.pre_mask[o]) == task.pre_mask[o]:
                     expected |= task.add_mask[o]
-            assert compiled(s) == expected
+            assert compiled(s) | s == expected | s
+            assert compiled(s) & ~expected == 0  # nothing but applicable operators' adds
+            skipped |= compiled(s) != expected
             assert indexed(s) == expected
+        if guard_at_least == 1 << 30:
+            assert not skipped
 
 
 @pytest.mark.parametrize("seed", range(40))

@@ -54,3 +54,30 @@ def test_calibration_keeps_the_faster():
     f = rent_or_buy(lambda: cheap, lambda: slow, rent=0.0, calibrate=3)
     assert [f(i)[0] for i in range(7)] == ["cheap"] * 7
     assert slow.calls == 3
+
+
+def test_a_memo_key_chosen_before_answers_at_once():
+    from ocplan.search import rent
+
+    key = ("test_rent", object())  # unique to this test
+    fast = Recorder("fast")
+    f = rent_or_buy(lambda: Recorder("cheap"), lambda: fast, rent=0.0, memo=key)
+    assert [f(i)[0] for i in range(3)] == ["cheap", "fast", "fast"]
+
+    def never():
+        raise AssertionError("made or bought again")
+
+    # An equal key: the function chosen before, with neither rent nor calibration.
+    assert rent_or_buy(never, never, rent=1e9, calibrate=3, memo=key) is fast
+    # The cheap function chosen by calibration is remembered the same way.
+    key2 = ("test_rent", object())
+    cheap, slow = Recorder("cheap"), Recorder("slow", delay=0.002)
+    f = rent_or_buy(lambda: cheap, lambda: slow, rent=0.0, calibrate=2, memo=key2)
+    [f(i) for i in range(5)]
+    assert rent_or_buy(never, never, rent=0.0, memo=key2) is cheap
+    # Until a choice is made nothing is remembered; only the last few keys are kept.
+    rent_or_buy(lambda: Recorder("cheap"), never, rent=1e9, memo=("test_rent", "pending"))
+    assert ("test_rent", "pending") not in rent._CHOSEN
+    for i in range(rent._CHOSEN_SIZE):
+        rent_or_buy(lambda: Recorder("cheap"), lambda: fast, rent=0.0, memo=("test_rent", i))(0)
+    assert key not in rent._CHOSEN and key2 not in rent._CHOSEN
