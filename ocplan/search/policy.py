@@ -62,13 +62,15 @@ iterations get budgets of states and of time (``IMPROVE_MIN_STATES``,
 ``IMPROVE_MIN_S``).  Unit-cost tasks never enter the loop.
 
 **Optimal** (``solve_optimal``): A* with LM-cut (orbit A* when the task
-carries symmetry: ``ocplan.search.orbit``), or blind A* first where LM-cut is
-costly (``COSTLY_LMCUT_WORK``), then LM-cut, unless an LM-cut call costs more
-than ``LMCUT_SLOWDOWN_LIMIT`` blind expansions (measured when the switch is
-due): then blind A* goes on uncapped.  LM-cut gets a bounded trial
-(``LMCUT_TRIAL_FACTOR``) and blind A* goes on uncapped after it if it did not
-finish; ``phase_switch`` in the statistics says which and why; on ADL tasks
-A* with hmax.
+carries symmetry: ``ocplan.search.orbit``), or, where LM-cut is costly
+(``COSTLY_LMCUT_WORK``), A* with a cheap heuristic first
+(``cheap_optimal_heuristic``: the goal bound, or blind where the bound says no
+more in the initial state; "blind" below means that one), then LM-cut,
+unless an LM-cut call costs more than ``LMCUT_SLOWDOWN_LIMIT`` blind
+expansions (measured when the switch is due): then blind A* goes on uncapped.
+LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and blind A* goes on
+uncapped after it if it did not finish; ``phase_switch`` in the statistics
+says which and why; on ADL tasks A* with hmax.
 """
 from __future__ import annotations
 
@@ -250,11 +252,11 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
                   blind_states: int | None = None) -> SearchResult:
     """What ``ocplan solve --optimal`` runs: A* with LM-cut (orbit A* when the
     task carries symmetry), unless LM-cut is costly here (operators *
-    h_LM-cut(init) >= COSTLY_LMCUT_WORK): then A* with the blind heuristic
-    first, until it solves the task or has covered ``blind_states`` real
-    states, and A* with LM-cut for the rest of the time.  On paper-16 one
-    LM-cut call takes 0.04-0.2 s and its initial value is 7-8 of 16, so blind
-    search is ten times faster.  The choice depends on counts only
+    h_LM-cut(init) >= COSTLY_LMCUT_WORK): then A* with a cheap heuristic
+    (``cheap_optimal_heuristic``) first, until it solves the task or has
+    covered ``blind_states`` real states, and A* with LM-cut for the rest of
+    the time.  On paper-16 one LM-cut call takes 0.04-0.2 s and its initial
+    value is 7-8 of 16, so the cheap search is ten times faster.  The choice depends on counts only
     (deterministic).  ADL tasks (conditional effects or axioms) get A* with
     hmax: LM-cut and the orbit search assume STRIPS, and hmax stays
     admissible with conditional effects and axioms relaxed
@@ -281,22 +283,24 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         return result
     if blind_states is None:
         blind_states = BLIND_PLAIN_STATES if task.symmetry is None else BLIND_REAL_STATES
-    first = astar("blind", blind_states)
+    cheap = cheap_optimal_heuristic(task)
+    first = astar(cheap, blind_states)
     first.stats.extra["lmcut_work"] = work
     if first.status is not Status.STATE_LIMIT:
-        return _one_phase(first, "blind")
+        return _one_phase(first, cheap)
     used = time.perf_counter() - start
     per_eval = lmcut_seconds_per_state(task, lmcut)
     per_expansion = used / max(1, first.stats.expanded)
     slowdown = per_eval / max(per_expansion, 1e-9)
-    why = (f"an LM-cut call costs {1e3 * per_eval:.2f} ms, {slowdown:.0f} blind expansions "
+    why = (f"an LM-cut call costs {1e3 * per_eval:.2f} ms, {slowdown:.0f} {cheap} expansions "
            f"({1e6 * per_expansion:.1f} us each)")
+    continued = cheap + "-continued"
     if slowdown > LMCUT_SLOWDOWN_LIMIT:
         # LM-cut would have to cut the search by that factor just to break
         # even: keep the search that was working, without its cap.
-        second = astar("blind")
-        name = "blind-continued"
-        why = "blind continued: " + why
+        second = astar(cheap)
+        name = continued
+        why = f"{cheap} continued: " + why
     else:
         trial = max(LMCUT_TRIAL_MIN_S, LMCUT_TRIAL_FACTOR * used)
         left = _remaining(time_limit, start)
@@ -309,17 +313,30 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
         if second.status is Status.TIMEOUT and (left is None or left > 0):
             # fall back to what was working, without its cap
             tried = time.perf_counter() - start - used
-            third = astar("blind")
-            result = _two_phases(first, second, "blind", "lmcut", used)
-            result = _two_phases(result, third, "", "blind-continued", used + tried)
+            third = astar(cheap)
+            result = _two_phases(first, second, cheap, "lmcut", used)
+            result = _two_phases(result, third, "", continued, used + tried)
             result.stats.extra["lmcut_work"] = work
             result.stats.extra["phase_switch"] = (f"{why}; LM-cut had not finished after its {trial:.1f} s "
-                                                  "trial: blind continued")
+                                                  f"trial: {cheap} continued")
             return result
     second.stats.extra["lmcut_work"] = work
-    result = _two_phases(first, second, "blind", name, used)
+    result = _two_phases(first, second, cheap, name, used)
     result.stats.extra["phase_switch"] = why
     return result
+
+
+def cheap_optimal_heuristic(task: GroundTask) -> str:
+    """The optimal policy's heuristic where LM-cut is costly: the goal bound
+    (``ocplan.search.heuristics.goalbound``) when it says more than blind in
+    the initial state, else blind, whose A* is breadth-first search without a
+    heap when the task has no symmetry.  Measured (plain A*, 30 s): driverlog
+    p03 9.5 s blind against 0.12 s, visitall p03 timeout against 0.004 s,
+    5-block hybrid stacking (orbit A*) 795,659 expansions against 116,612;
+    where it prunes nothing it costs about 1.8x per state (gripper p03)."""
+    bound = make_heuristic("goalbound", task)
+    blind = make_heuristic("blind", task)
+    return "goalbound" if bound(task.init) > blind(task.init) else "blind"
 
 
 def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,

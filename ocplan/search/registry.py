@@ -22,6 +22,7 @@ from ocplan.search.heuristics import (
     BlindHeuristic, GoalCountHeuristic, HAddHeuristic, HFFHeuristic, Heuristic,
     HMaxHeuristic, LMCutHeuristic,
 )
+from ocplan.search.heuristics.goalbound import GoalBoundHeuristic
 from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic
 from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.successors import SuccessorGenerator
@@ -76,6 +77,8 @@ HEURISTICS: dict[str, HeuristicSpec] = {
     spec.name: spec for spec in (
         HeuristicSpec("blind", BlindHeuristic, "0 in goal states, else the cheapest operator cost"),
         HeuristicSpec("goalcount", GoalCountHeuristic, "number of unsatisfied goal literals"),
+        HeuristicSpec("goalbound", GoalBoundHeuristic,
+                      "unsatisfied goals over the most one operator satisfies, admissible"),
         HeuristicSpec("hmax", HMaxHeuristic, "max cost of a goal in the delete relaxation"),
         HeuristicSpec("hadd", HAddHeuristic, "sum of goal costs in the delete relaxation"),
         HeuristicSpec("hff", HFFHeuristic, "cost of a relaxed plan (FF), preferred operators"),

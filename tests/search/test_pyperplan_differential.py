@@ -43,7 +43,7 @@ def test_optimal_costs_equal_pyperplan(ipc_dir, domain, problem):
     expected = pyperplan_optimum(domain_file, problem_file)
     assert expected is not None
     task = instantiate(parse_domain_file(domain_file), parse_problem_file(problem_file))
-    configs = [("astar", "lmcut"), ("astar", "hmax")]
+    configs = [("astar", "lmcut"), ("astar", "hmax"), ("astar", "goalbound")]
     if (domain, problem) not in BLIND_TOO_SLOW:
         configs += [("astar", "blind"), ("ucs", None), ("bfs", None)]
     for search, heuristic in configs:

@@ -16,7 +16,7 @@ from search_toytasks import (
 HEURISTIC_SEARCHES = ["astar", "wastar", "gbfs", "lazy_gbfs"]
 ALL_CONFIGS = ([(s, h) for s in HEURISTIC_SEARCHES for h in HEURISTICS]
                + [("bfs", None), ("ucs", None)])
-OPTIMAL_CONFIGS = [("astar", h) for h in ("blind", "hmax", "lmcut")] + [("ucs", None)]
+OPTIMAL_CONFIGS = [("astar", h) for h in ("blind", "goalbound", "hmax", "lmcut")] + [("ucs", None)]
 
 
 def solve_checked(task, search, heuristic=None, **kw):
@@ -180,7 +180,7 @@ def test_bad_arguments_raise_input_error(kwargs, words):
 
 def test_registry_tables_name_what_users_type():
     assert set(SEARCHES) == {"astar", "wastar", "gbfs", "lazy_gbfs", "lama", "bfs", "ucs"}
-    assert set(HEURISTICS) == {"blind", "goalcount", "hmax", "hadd", "hff", "lmcut", "lmcount"}
+    assert set(HEURISTICS) == {"blind", "goalcount", "goalbound", "hmax", "hadd", "hff", "lmcut", "lmcount"}
     assert HEURISTICS["lmcut"].admissible and not HEURISTICS["hff"].admissible
     assert HEURISTICS["hff"].preferred_operators
 

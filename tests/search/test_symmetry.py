@@ -238,26 +238,49 @@ def test_solve_optimal_picks_lmcut_unless_it_is_costly():
     assert r.stats.extra["lmcut_work"] < policy.COSTLY_LMCUT_WORK
 
 
-def test_solve_optimal_blind_phase_then_lmcut(monkeypatch):
+def test_the_cheap_heuristic_is_the_goal_bound_where_it_says_more_than_blind():
+    from ocplan.search import policy
+
+    # blocks p02: 3 goal facts, an operator adds at most 1 of them: h(init) = 3 > 1.
+    dom, prob = problem("blocks/p02.pddl")
+    assert policy.cheap_optimal_heuristic(symmetric_instantiate(dom, prob)) == "goalbound"
+    # A goal of one fact: the bound is blind's, and blind runs (breadth-first, no heap).
+    dom, prob = problem("gripper/p01.pddl")
+    one_goal = prob.replace(goal=literals(prob.goal)[0])
+    assert policy.cheap_optimal_heuristic(instantiate(dom, one_goal)) == "blind"
+
+
+@pytest.fixture(params=["blind", "goalbound"])
+def cheap(request, monkeypatch):
+    """The policy's phase mechanics with either cheap heuristic (blocks p02 would
+    get the goal bound, which solves it within a 300-state cap)."""
+    from ocplan.search import policy
+
+    monkeypatch.setattr(policy, "cheap_optimal_heuristic", lambda task: request.param)
+    return request.param
+
+
+def test_solve_optimal_blind_phase_then_lmcut(monkeypatch, cheap):
     from ocplan.search import policy
 
     monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)  # treat LM-cut as costly
     dom, prob = problem("blocks/p02.pddl")  # no symmetry: the plain searches run
     task = symmetric_instantiate(dom, prob)
     quick = policy.solve_optimal(task)  # small space: blind A* finishes within its cap
-    assert quick.config["phase"] == "blind" and quick.status is Status.SOLVED_OPTIMALLY
-    capped = policy.solve_optimal(task, blind_states=300)  # checked every 256 expansions
-    assert capped.config["phase"] == "lmcut after blind"
+    assert quick.config["phase"] == cheap and quick.status is Status.SOLVED_OPTIMALLY
+    cap = 300 if cheap == "blind" else 60  # checked every 256 (blind) or 32 expansions
+    capped = policy.solve_optimal(task, blind_states=cap)
+    assert capped.config["phase"] == f"lmcut after {cheap}"
     assert capped.status is Status.SOLVED_OPTIMALLY
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
-    assert capped.stats.extra["blind_phase_expanded"] > 0
+    assert capped.stats.extra[f"{cheap}_phase_expanded"] > 0
     blind, lmcut = capped.stats.extra["phases"]
-    assert (blind["name"], lmcut["name"]) == ("blind", "lmcut")
+    assert (blind["name"], lmcut["name"]) == (cheap, "lmcut")
     assert capped.stats.expanded == blind["expanded"] + lmcut["expanded"]
     assert_valid(dom, prob, task, capped)
 
 
-def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypatch):
+def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypatch, cheap):
     from ocplan.search import policy
 
     monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)
@@ -265,17 +288,18 @@ def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypat
     task = symmetric_instantiate(dom, prob)
     measured = policy.lmcut_seconds_per_state(task, samples=5)
     assert 0 < measured < 1
-    switched = policy.solve_optimal(task, blind_states=300)
+    cap = 300 if cheap == "blind" else 60
+    switched = policy.solve_optimal(task, blind_states=cap)
     assert switched.stats.extra["phase_switch"].startswith("LM-cut took over")
     monkeypatch.setattr(policy, "lmcut_seconds_per_state", lambda task, h=None: 10.0)  # a monster LM-cut
-    kept = policy.solve_optimal(task, blind_states=300)
-    assert kept.config["phase"] == "blind-continued after blind"
-    assert kept.stats.extra["phase_switch"].startswith("blind continued")
+    kept = policy.solve_optimal(task, blind_states=cap)
+    assert kept.config["phase"] == f"{cheap}-continued after {cheap}"
+    assert kept.stats.extra["phase_switch"].startswith(f"{cheap} continued")
     assert kept.status is Status.SOLVED_OPTIMALLY and kept.plan.cost == optimal_cost(dom, prob)
     assert_valid(dom, prob, task, kept)
 
 
-def test_an_lmcut_phase_that_does_not_finish_its_trial_gives_way_to_blind_search(monkeypatch):
+def test_an_lmcut_phase_that_does_not_finish_its_trial_gives_way_to_blind_search(monkeypatch, cheap):
     from ocplan.search import policy
 
     monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)
@@ -283,12 +307,12 @@ def test_an_lmcut_phase_that_does_not_finish_its_trial_gives_way_to_blind_search
     monkeypatch.setattr(policy, "LMCUT_TRIAL_FACTOR", 0.0)  # a trial that ends at its first check
     dom, prob = problem("blocks/p02.pddl")
     task = symmetric_instantiate(dom, prob)
-    r = policy.solve_optimal(task, blind_states=300)
-    assert r.config["phase"] == "blind-continued after lmcut after blind"
-    assert "had not finished after its 0.0 s trial: blind continued" in r.stats.extra["phase_switch"]
-    assert [p["name"] for p in r.stats.extra["phases"]] == ["blind", "lmcut", "blind-continued"]
+    r = policy.solve_optimal(task, blind_states=300 if cheap == "blind" else 60)
+    assert r.config["phase"] == f"{cheap}-continued after lmcut after {cheap}"
+    assert f"had not finished after its 0.0 s trial: {cheap} continued" in r.stats.extra["phase_switch"]
+    assert [p["name"] for p in r.stats.extra["phases"]] == [cheap, "lmcut", f"{cheap}-continued"]
     assert r.stats.expanded == sum(p["expanded"] for p in r.stats.extra["phases"])
-    assert r.stats.extra["blind_phase_expanded"] == r.stats.extra["phases"][0]["expanded"]
+    assert r.stats.extra[f"{cheap}_phase_expanded"] == r.stats.extra["phases"][0]["expanded"]
     assert r.status is Status.SOLVED_OPTIMALLY and r.plan.cost == optimal_cost(dom, prob)
     assert_valid(dom, prob, task, r)
 

@@ -1,4 +1,5 @@
-"""Heuristics: blind, goalcount, hmax, hadd, hff (preferred operators), lmcut."""
+"""Heuristics: blind, goalcount, hmax, hadd, hff (preferred operators), lmcut;
+goalbound and lmcount in their own modules (ocplan.search.registry lists all)."""
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.search.heuristics.blind import BlindHeuristic
 from ocplan.search.heuristics.goalcount import GoalCountHeuristic
