@@ -10,7 +10,7 @@ ocplan's median wall time over Fast Downward's, measured in the same session.
         [--out bench/results/optimal_paper16.md]
 
 It runs ``ocplan solve --optimal`` (symmetric instantiation, then orbit A*
-with LM-cut, or blind first where LM-cut is costly, as on paper-16).
+with LM-cut, or the goal bound first where LM-cut is costly, as on paper-16).
 """
 from __future__ import annotations
 

@@ -160,8 +160,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     with action costs an anytime loop that returns the best plan found
     within the time limit);
     ``optimal=True`` alone, the optimal policy (A* with symmetry reduction;
-    LM-cut, or blind first where LM-cut is costly; hmax on ADL tasks); else
-    the one search named.  The status says ``SOLVED_OPTIMALLY`` only
+    LM-cut, or the goal bound or blind first where LM-cut is costly; hmax on
+    ADL tasks); else the one search named.  The status says ``SOLVED_OPTIMALLY`` only
     when the configuration proves optimality.  A satisficing plan is shortened
     (greedy action elimination, then a shortest path through the states near
     the plan: ``ocplan.search.postprocess``) unless ``eliminate=False``.

@@ -66,7 +66,7 @@ _CREDITS = Credits(
     short_description="a pure-Python PDDL planner (STRIPS and ADL, satisficing and optimal)",
     long_description="ocplan parses the PDDL that unified-planning writes, instantiates it and "
                      "searches it in Python: lazy GBFS with hFF by default, A* with LM-cut, "
-                     "blind or hmax (and symmetry reduction) for optimal plans.",
+                     "the goal bound, blind or hmax (and symmetry reduction) for optimal plans.",
 )
 
 

@@ -94,6 +94,8 @@ FF_PHASE_STATES = 25_000
 #: hybrid 30k, grid p01 24k, miconic p04 35k against at most 8k on the other
 #: 28 IPC problems tried, where LM-cut is the better choice.
 COSTLY_LMCUT_WORK = 15_000
+#: (The "blind phase" here and below: the first phase, with the cheap
+#: heuristic of ``cheap_optimal_heuristic``, the goal bound or blind.)
 #: Real states (orbit members) the blind phase may cover before LM-cut takes
 #: over: 2^20 with symmetry (orbit search stores about 100 bytes per real
 #: state), 2^17 without (plain search is slower per state).
