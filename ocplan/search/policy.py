@@ -258,8 +258,8 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     (``cheap_optimal_heuristic``) first, until it solves the task or has
     covered ``blind_states`` real states, and A* with LM-cut for the rest of
     the time.  On paper-16 one LM-cut call takes 0.04-0.2 s and its initial
-    value is 7-8 of 16, so the cheap search is ten times faster.  The choice depends on counts only
-    (deterministic).  ADL tasks (conditional effects or axioms) get A* with
+    value is 7-8 of 16, so the cheap search is ten times faster.  The choice
+    depends on counts only (deterministic).  ADL tasks (conditional effects or axioms) get A* with
     hmax: LM-cut and the orbit search assume STRIPS, and hmax stays
     admissible with conditional effects and axioms relaxed
     (ocplan.search.heuristics.base)."""
