@@ -284,6 +284,17 @@ def fd_available() -> bool:
     return FAST_DOWNWARD.exists()
 
 
+def fd_log_figures(log: str) -> dict:
+    """Plan length, plan cost and expansions (the last "Expanded" line) from a
+    Fast Downward log; None where the log does not say."""
+    length = re.search(r"Plan length: (\d+) step", log)
+    cost = re.search(r"Plan cost: (\d+)", log)
+    expanded = re.findall(r"Expanded (\d+) state", log)
+    return {"length": int(length.group(1)) if length else None,
+            "cost": int(cost.group(1)) if cost else None,
+            "expanded": int(expanded[-1]) if expanded else None}
+
+
 def fd_config(name: str, component_args: list[str], description: str) -> Config:
     def argv(f: RunFiles) -> list[str]:
         return [str(PYTHON), str(FAST_DOWNWARD), "--overall-time-limit", f"{int(f.time_limit)}s",
@@ -293,8 +304,7 @@ def fd_config(name: str, component_args: list[str], description: str) -> Config:
         if m.killed:
             return Outcome("timeout", note="killed at the hard limit")
         log = m.stdout + m.stderr
-        exp = re.findall(r"Expanded (\d+) state", log)
-        expansions = int(exp[-1]) if exp else None
+        expansions = fd_log_figures(log)["expanded"]
         # driver exit codes (driver/returncodes.py): 0 plan found, 10/11 unsolvable,
         # 12 unsolved (incomplete), 20-24 out of memory/time, 30-37 errors
         code = m.returncode

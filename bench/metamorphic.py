@@ -18,14 +18,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import sys
 import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import fast_downward_script, timed, write_report  # noqa: E402
+from harness import fast_downward_script, fd_log_figures, timed, write_report  # noqa: E402
 from variants import VARIANTS, variant_texts  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -59,11 +58,8 @@ def _fast_downward(domain: Path, problem: Path, limit: float) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         wall, user, proc = timed([PYTHON, str(fast_downward_script()), str(domain), str(problem),
                                   "--search", "astar(blind())"], tmp, timeout_s=limit)
-    out = proc.stdout or ""
-    cost = re.search(r"Plan cost: (\d+)", out)
-    expanded = re.findall(r"Expanded (\d+) state", out)
-    return {"wall": wall, "cost": int(cost.group(1)) if cost else None,
-            "expanded": int(expanded[-1]) if expanded else None}
+    fig = fd_log_figures(proc.stdout or "")
+    return {"wall": wall, "cost": fig["cost"], "expanded": fig["expanded"]}
 
 
 def _median(rows: list[dict], key: str):

@@ -17,14 +17,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import sys
 import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import fast_downward_script, timed, write_report  # noqa: E402
+from harness import fast_downward_script, fd_log_figures, timed, write_report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
@@ -37,11 +36,11 @@ def run_fast_downward(problem: str) -> dict:
         wall, user, proc = timed([PYTHON, str(fast_downward_script()), str(ROOT / domain),
                                   str(ROOT / problem), "--search", "astar(blind())"], tmp)
     out = proc.stdout
-    length = re.search(r"Plan length: (\d+) step", out)
-    expanded = re.findall(r"Expanded (\d+) state", out)
-    return {"wall": wall, "user": user, "plan_length": int(length.group(1)) if length else None,
-            "expanded": int(expanded[-1]) if expanded else None, "optimal": bool(length),
-            **({} if length else {"error": (proc.stderr or out)[-500:]})}
+    fig = fd_log_figures(out)
+    solved = fig["length"] is not None
+    return {"wall": wall, "user": user, "plan_length": fig["length"],
+            "expanded": fig["expanded"], "optimal": solved,
+            **({} if solved else {"error": (proc.stderr or out)[-500:]})}
 
 
 def run_ocplan(problem: str, heuristic: str | None) -> dict:

@@ -16,14 +16,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import sys
 import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import fast_downward_script, timed, write_report  # noqa: E402
+from harness import fast_downward_script, fd_log_figures, timed, write_report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
@@ -36,9 +35,9 @@ def run_fast_downward(problem: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:  # FD writes output.sas and sas_plan here
         wall, user, proc = timed([PYTHON, str(fast_downward_script()), str(ROOT / domain),
                                   str(ROOT / problem), *FD_ARGS], tmp)
-    length = re.search(r"Plan length: (\d+) step", proc.stdout)
-    return {"wall": wall, "user": user, "steps": int(length.group(1)) if length else None,
-            **({} if length else {"error": (proc.stderr or proc.stdout)[-300:]})}
+    steps = fd_log_figures(proc.stdout)["length"]
+    return {"wall": wall, "user": user, "steps": steps,
+            **({} if steps is not None else {"error": (proc.stderr or proc.stdout)[-300:]})}
 
 
 def run_ocplan(problem: str, extra: list[str]) -> dict:

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import subprocess
 import sys
 import tempfile
@@ -27,7 +26,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from harness import (  # noqa: E402
-    code_version, fast_downward_script, machine_note, median, run_measured, write_report,
+    code_version, fast_downward_script, fd_log_figures, machine_note, median, run_measured,
+    write_report,
 )
 
 PYTHON = sys.executable
@@ -61,12 +61,11 @@ def run_fast_downward(problem: Path, limit: float) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         m = run_measured([PYTHON, str(fast_downward_script()), str(problem.parent / "domain.pddl"),
                           str(problem), "--search", "astar(blind())"], Path(tmp), limit)
-    length = re.search(r"Plan length: (\d+) step", m.stdout)
-    expanded = re.findall(r"Expanded (\d+) state", m.stdout)
-    return {"wall": m.wall_s, "mib": m.peak_rss_mb,
-            "length": int(length.group(1)) if length else None,
-            "expanded": int(expanded[-1]) if expanded else None, "optimal": bool(length),
-            **({} if length else {"error": "killed" if m.killed else m.stdout[-300:]})}
+    fig = fd_log_figures(m.stdout)
+    solved = fig["length"] is not None
+    return {"wall": m.wall_s, "mib": m.peak_rss_mb, "length": fig["length"],
+            "expanded": fig["expanded"], "optimal": solved,
+            **({} if solved else {"error": "killed" if m.killed else m.stdout[-300:]})}
 
 
 def main() -> None:

@@ -337,8 +337,8 @@ def cheap_optimal_heuristic(task: GroundTask) -> str:
     5-block hybrid stacking (orbit A*) 795,659 expansions against 116,612;
     where it prunes nothing it costs about 1.8x per state (gripper p03)."""
     bound = make_heuristic("goalbound", task)
-    blind = make_heuristic("blind", task)
-    return "goalbound" if bound(task.init) > blind(task.init) else "blind"
+    # blind's value off the goal is the cheapest cost (0 in a goal state, as the bound's)
+    return "goalbound" if bound(task.init) > bound.min_cost else "blind"
 
 
 def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,

@@ -250,6 +250,11 @@ def test_the_cheap_heuristic_is_the_goal_bound_where_it_says_more_than_blind():
     assert policy.cheap_optimal_heuristic(instantiate(dom, one_goal)) == "blind"
 
 
+# State caps that stop the first phase on blocks p02 before it solves the task:
+# checked every 256 expansions (blind, breadth-first) or 32 evaluations (A*).
+PHASE_CAP = {"blind": 300, "goalbound": 60}
+
+
 @pytest.fixture(params=["blind", "goalbound"])
 def cheap(request, monkeypatch):
     """The policy's phase mechanics with either cheap heuristic (blocks p02 would
@@ -268,8 +273,7 @@ def test_solve_optimal_blind_phase_then_lmcut(monkeypatch, cheap):
     task = symmetric_instantiate(dom, prob)
     quick = policy.solve_optimal(task)  # small space: blind A* finishes within its cap
     assert quick.config["phase"] == cheap and quick.status is Status.SOLVED_OPTIMALLY
-    cap = 300 if cheap == "blind" else 60  # checked every 256 (blind) or 32 expansions
-    capped = policy.solve_optimal(task, blind_states=cap)
+    capped = policy.solve_optimal(task, blind_states=PHASE_CAP[cheap])
     assert capped.config["phase"] == f"lmcut after {cheap}"
     assert capped.status is Status.SOLVED_OPTIMALLY
     assert capped.plan.cost == quick.plan.cost == optimal_cost(dom, prob)
@@ -288,11 +292,10 @@ def test_blind_search_goes_on_when_lmcut_would_cost_too_much_per_state(monkeypat
     task = symmetric_instantiate(dom, prob)
     measured = policy.lmcut_seconds_per_state(task, samples=5)
     assert 0 < measured < 1
-    cap = 300 if cheap == "blind" else 60
-    switched = policy.solve_optimal(task, blind_states=cap)
+    switched = policy.solve_optimal(task, blind_states=PHASE_CAP[cheap])
     assert switched.stats.extra["phase_switch"].startswith("LM-cut took over")
     monkeypatch.setattr(policy, "lmcut_seconds_per_state", lambda task, h=None: 10.0)  # a monster LM-cut
-    kept = policy.solve_optimal(task, blind_states=cap)
+    kept = policy.solve_optimal(task, blind_states=PHASE_CAP[cheap])
     assert kept.config["phase"] == f"{cheap}-continued after {cheap}"
     assert kept.stats.extra["phase_switch"].startswith(f"{cheap} continued")
     assert kept.status is Status.SOLVED_OPTIMALLY and kept.plan.cost == optimal_cost(dom, prob)
@@ -307,7 +310,7 @@ def test_an_lmcut_phase_that_does_not_finish_its_trial_gives_way_to_blind_search
     monkeypatch.setattr(policy, "LMCUT_TRIAL_FACTOR", 0.0)  # a trial that ends at its first check
     dom, prob = problem("blocks/p02.pddl")
     task = symmetric_instantiate(dom, prob)
-    r = policy.solve_optimal(task, blind_states=300 if cheap == "blind" else 60)
+    r = policy.solve_optimal(task, blind_states=PHASE_CAP[cheap])
     assert r.config["phase"] == f"{cheap}-continued after lmcut after {cheap}"
     assert f"had not finished after its 0.0 s trial: {cheap} continued" in r.stats.extra["phase_switch"]
     assert [p["name"] for p in r.stats.extra["phases"]] == [cheap, "lmcut", f"{cheap}-continued"]
