@@ -208,8 +208,34 @@ _OCPLAN_STATUS = {0: "solved", 10: "unsolvable", 11: "unsolved", 20: "timeout", 
                   2: "error", 3: "unsupported", 70: "error"}
 
 
+_BYTE_COMPILED = False
+
+
+def byte_compile_ocplan() -> None:
+    """Write the byte code of the ocplan package the runs will import (the
+    venv's Python with this process's PYTHONPATH), once per process.  pip
+    install does this for users; a snapshot on PYTHONPATH, or a machine with
+    PYTHONDONTWRITEBYTECODE set, would otherwise compile every module again
+    in every run (0.08 s of a 0.15 s start-up here), which is no cost of
+    ocplan's."""
+    global _BYTE_COMPILED
+    if _BYTE_COMPILED:
+        return
+    _BYTE_COMPILED = True
+    try:
+        where = subprocess.run([str(PYTHON), "-c", "import ocplan, os; "
+                                "print(os.path.dirname(ocplan.__file__))"],
+                               capture_output=True, text=True, timeout=60).stdout.strip()
+        if where:
+            subprocess.run([str(PYTHON), "-m", "compileall", "-q", where],
+                           capture_output=True, timeout=300)
+    except (OSError, subprocess.TimeoutExpired):
+        pass  # the runs still work, only their start-up is slower
+
+
 def ocplan_config(name: str, search: str | None, heuristic: str | None,
                   description: str, extra_args: tuple[str, ...] = ()) -> Config:
+    byte_compile_ocplan()
     def argv(f: RunFiles) -> list[str]:
         cmd = [str(OCPLAN), "solve", str(f.problem), "--domain", str(f.domain),
                "--plan-file", str(f.plan), "--quiet", "--json",

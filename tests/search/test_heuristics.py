@@ -274,18 +274,25 @@ def test_specialised_heap_loops_equal_the_shared_one(seed, scale):
 
 
 @pytest.mark.parametrize("seed", range(20))
-def test_pending_list_layers_equal_the_compiled_steps(seed):
-    from ocplan.search.heuristics.layers import layer_builder, relaxed_layers_function
+def test_pending_list_layers_equal_the_compiled_steps_and_the_operator_masks(seed):
+    from ocplan.search.heuristics.layers import (layer_builder, operator_mask_layers_function,
+                                                 relaxed_layers_function)
     from ocplan.search.heuristics.relaxed_task import RelaxedTask
 
     task = random_task(seed, n_facts=9, n_ops=25)
     rt = RelaxedTask(task)
     pending = relaxed_layers_function(task, rt)
     compiled = layer_builder(task, rt, compile_after=0)
+    masks = operator_mask_layers_function(task, rt)
     gm = task.goal_mask
+    unreachable = 0
     for s in range(1 << 9):
         if (s & gm) != gm:
-            assert pending(s) == compiled(s)
+            expected = pending(s)
+            unreachable += expected is None
+            assert compiled(s) == expected
+            assert masks(s) == expected
+    assert unreachable < (1 << 9)  # some states reach the goals
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -2,11 +2,18 @@
 
 R0 = the state, R(k+1) = R(k) | the add effects of every operator whose
 positive preconditions hold in R(k), up to the first layer holding the goals.
-Two ways to build a layer: pending lists of operators filed under a key
-precondition (no set-up), or one call of a compiled decision tree
-(``relaxed_step_function``, ``ocplan.search.decision_tree``).  Which one is
-faster depends on the task, so ``layer_builder`` starts with the pending
-lists and rents the tree (``ocplan.search.rent``).
+Three ways to build a layer, with the same result:
+
+* pending lists of operators filed under a key precondition
+  (``relaxed_layers_function``);
+* operator bitmasks (``operator_mask_layers_function``): per layer, the OR of
+  the operators needing a missing fact, then one test per missing fact;
+* one call of a compiled decision tree (``relaxed_step_function``,
+  ``ocplan.search.decision_tree``), which must be compiled first.
+
+Which one is fastest depends on the task (per state, 4.6x apart either way on
+the IPC and satisficing sets), so ``layer_builder`` times the first two
+against each other and rents the tree (``ocplan.search.rent``).
 """
 from __future__ import annotations
 
@@ -14,7 +21,7 @@ from ocplan.search.decision_tree import compile_tree
 from ocplan.search.heuristics.base import INF
 from ocplan.search.heuristics.relaxed_task import RelaxedTask
 from ocplan.search.rent import rent_or_buy
-from ocplan.task.strips import GroundTask
+from ocplan.task.strips import GroundTask, bits
 
 # Estimated seconds to compile the relaxed-step tree, per precondition literal
 # (it varies with the task by a factor of about 4 either way).
@@ -140,17 +147,77 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     return layers
 
 
+def operator_mask_layers_function(task: GroundTask, rt: RelaxedTask):
+    """``layers(state)`` as ``relaxed_layers_function``, from operator bitmasks:
+    ``needs[f]`` is the mask of the operators with f as a precondition,
+    ``achievers[f]`` of those adding it.  Per layer the operators not blocked
+    by a missing fact are ``live & ~OR(needs[f] for missing f)``, and a missing
+    fact is added when one of its achievers is among them.  A state costs two
+    big-int operations per missing fact and layer and no Python loop over
+    operators: the fastest of the three where there are a few thousand
+    operators over a few hundred facts (data-network, termes, hiking, the
+    paper's oc and hybrid tasks), the slowest on the small and on the biggest
+    tasks (blocks, miconic; grid)."""
+    n = task.n_facts
+    needs = [0] * n
+    achievers = [0] * n
+    live = 0  # operators with add effects: the others add nothing to a layer
+    for o, am in enumerate(task.add_mask):
+        if not am:
+            continue
+        bit = 1 << o
+        live |= bit
+        for f in rt.pre[o]:
+            needs[f] |= bit
+        for f in bits(am):
+            achievers[f] |= bit
+    # Facts neither needed nor added change no layer: never listed as missing.
+    relevant = 0
+    for f in range(n):
+        if needs[f] or achievers[f]:
+            relevant |= 1 << f
+
+    def layers(state, gm=task.goal_mask, needs=needs, achievers=achievers, live=live,
+               relevant=relevant, decode=rt.decode):
+        out = [state]
+        r = state
+        missing = decode(~state & relevant)
+        while (r & gm) != gm:
+            blocked = 0
+            for f in missing:
+                blocked |= needs[f]
+            free = live & ~blocked
+            a = 0
+            still = []
+            keep = still.append
+            for f in missing:
+                if achievers[f] & free:
+                    a |= 1 << f
+                else:
+                    keep(f)
+            if not a:
+                return None
+            r |= a
+            out.append(r)
+            missing = still
+        return out
+
+    return layers
+
+
 def layer_builder(task: GroundTask, rt: RelaxedTask, compile_after: int | None = None):
     """``layers(state)``: the relaxed layers (as ``relaxed_layers_function``),
-    by whichever of the pending lists and the compiled relaxed step is faster
-    on this task (the same layers either way; only the speed differs).
+    by whichever of the pending lists, the operator masks and the compiled
+    relaxed step is fastest on this task (the same layers every way; only the
+    speed differs).
 
-    The pending lists need no set-up, the tree must be compiled first.  So
-    (``ocplan.search.rent``): pending lists until the time spent in them
-    reaches ``TREE_RENT_FACTOR`` times the tree's estimated compilation time,
-    then the tree is compiled and timed against the pending lists on the next
-    ``CALIBRATION_STATES`` states; the faster one is kept (the tree on most
-    tasks, the pending lists on some).
+    The pending lists and the operator masks take milliseconds to set up, the
+    tree must be compiled first.  So (``ocplan.search.rent``): the first two
+    are timed against each other on the first ``CALIBRATION_STATES`` states
+    and the faster is kept; it runs until the time spent in it reaches
+    ``TREE_RENT_FACTOR`` times the tree's estimated compilation time, then the
+    tree is compiled and timed against it on the next ``CALIBRATION_STATES``
+    states; the faster one is kept.
 
     ``compile_after=N`` (for tests): the tree after the N-th call, no timing."""
     gm = task.goal_mask
@@ -175,8 +242,16 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, compile_after: int | None =
     # The layers depend on the operators' preconditions and adds and the goals
     # only: a task differing in its initial state reuses the choice at once.
     memo = ("layers", task.n_facts, tuple(rt.pre), tuple(task.add_mask), gm)
-    return rent_or_buy(lambda: relaxed_layers_function(task, rt), tree_layers, rent,
-                       calibrate=CALIBRATION_STATES, compile_after=compile_after, memo=memo)
+
+    def untreed():
+        if compile_after is not None:  # fixed rules: the pending lists
+            return relaxed_layers_function(task, rt)
+        return rent_or_buy(lambda: relaxed_layers_function(task, rt),
+                           lambda: operator_mask_layers_function(task, rt), 0.0,
+                           calibrate=CALIBRATION_STATES, memo=("untreed",) + memo)
+
+    return rent_or_buy(untreed, tree_layers, rent, calibrate=CALIBRATION_STATES,
+                       compile_after=compile_after, memo=memo)
 
 
 def hmax_layers_function(task: GroundTask, rt: RelaxedTask):
