@@ -36,13 +36,22 @@ from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import GroundTask
 
 DEFAULT_BOOST = 1000
+# Whether the lazy searches break ties among equal h by novelty (novelty_rank)
+# when the caller does not say: on the shared IPC set the default then needs
+# 5 % fewer expansions (geometric mean; visitall p06 2,473 -> 515), on the sat
+# set the lama search 7 % (bench/baseline-sat.md).
+NOVELTY = True
 
 
 def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
                        preferred: bool = True, boost: int = DEFAULT_BOOST,
-                       successors: SuccessorGenerator | None = None) -> SearchResult:
+                       successors: SuccessorGenerator | None = None,
+                       novelty: bool | None = None) -> SearchResult:
+    if novelty is None:
+        novelty = NOVELTY
     if getattr(heuristic, "transition_function", None) is not None:  # path-dependent
-        return lazy_alternation_search(task, [heuristic], budget, preferred, boost, successors)
+        return lazy_alternation_search(task, [heuristic], budget, preferred, boost, successors,
+                                       novelty)
     if heuristic.preferred_function is None:
         preferred = False
     if preferred:
@@ -74,6 +83,7 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
     pending_pref: dict[int, list[int]] = {}
     prio_regular = prio_pref = 0
     check = budget.check
+    seen_at: dict[int, int] = {}  # novelty: per h, the facts of the states expanded with it
     cur = 0
     while True:
         # Expand the current state: queue its successors under its h.
@@ -82,7 +92,10 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
         ops = succ(s)
         if ops:
             generated += len(ops)
-            key = (cur_h << SID_BITS) | cur
+            if novelty:
+                key = (novelty_rank(seen_at, cur_h, s) << SID_BITS) | cur
+            else:
+                key = (cur_h << SID_BITS) | cur
             ops.reverse()
             pending_regular[cur] = ops
             heappush(regular, key)
@@ -141,6 +154,16 @@ def lazy_greedy_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
             break
 
 
+def novelty_rank(seen_at: dict[int, int], h: int, state: int) -> int:
+    """``2h`` if ``state`` has a fact that no state expanded before with the
+    same h had (novelty 1, as in Lipovetzky and Geffner's best-first width
+    search), else ``2h + 1``: a tie-breaker among equal h that prefers states
+    new in some fact.  Records the state's facts."""
+    seen = seen_at.get(h, 0)
+    seen_at[h] = seen | state
+    return (h << 1) | (not state & ~seen)
+
+
 def _evaluators(heuristics: list[Heuristic], preferred: bool) -> tuple[list, list]:
     """Per heuristic ``root(state, sid)`` and ``child(parent_sid, op, state,
     sid)``, both returning (h, preferred operators)."""
@@ -166,10 +189,13 @@ def _evaluators(heuristics: list[Heuristic], preferred: bool) -> tuple[list, lis
 
 def lazy_alternation_search(task: GroundTask, heuristics: list[Heuristic], budget: Budget,
                             preferred: bool = True, boost: int = DEFAULT_BOOST,
-                            successors: SuccessorGenerator | None = None) -> SearchResult:
+                            successors: SuccessorGenerator | None = None,
+                            novelty: bool | None = None) -> SearchResult:
     """Lazy GBFS over several heuristics in alternating open lists (see the
     module).  Statistics as ``lazy_greedy_search``'s (``initial_h``: the
     first heuristic's)."""
+    if novelty is None:
+        novelty = NOVELTY
     k = len(heuristics)
     roots, children = _evaluators(heuristics, preferred)
     succ = (successors or SuccessorGenerator(task)).function
@@ -204,6 +230,7 @@ def lazy_alternation_search(task: GroundTask, heuristics: list[Heuristic], budge
     lists = range(n_lists)
     pref_lists = range(k, n_lists)
     check = budget.check
+    seen_at: list[dict[int, int]] = [{} for _ in range(k)]  # novelty, per heuristic
     cur = 0
     while True:
         s = states[cur]
@@ -212,15 +239,20 @@ def lazy_alternation_search(task: GroundTask, heuristics: list[Heuristic], budge
         if ops:
             generated += len(ops)
             ops.reverse()
+            if novelty:
+                keys = [(novelty_rank(seen_at[i], cur_hs[i], s) << SID_BITS) | cur
+                        for i in range(k)]
+            else:
+                keys = [(h << SID_BITS) | cur for h in cur_hs]
             for i in range(k):
-                heappush(heaps[i], (cur_hs[i] << SID_BITS) | cur)
+                heappush(heaps[i], keys[i])
                 pendings[i][cur] = ops if i == 0 else ops[:]
             if cur_pref and preferred:
                 pops = [o for o in cur_pref if not s & neg[o]]
                 if pops:
                     pops.sort(reverse=True)
                     for i in pref_lists:
-                        heappush(heaps[i], (cur_hs[i - k] << SID_BITS) | cur)
+                        heappush(heaps[i], keys[i - k])
                         pendings[i][cur] = pops if i == k else pops[:]
         while True:
             # The list of lowest priority among the non-empty ones.

@@ -134,7 +134,8 @@ def _alternation(task, h, budget, preferred, successors) -> SearchResult:
     from ocplan.search.lazy import lazy_alternation_search
 
     start = time.perf_counter()
-    heuristics = [h] if isinstance(h, LandmarkCountHeuristic) else [h, LandmarkCountHeuristic(task)]
+    heuristics = [h] if isinstance(h, LandmarkCountHeuristic) else [
+        h, LandmarkCountHeuristic(task, preferred=LANDMARK_PREFERRED)]
     graph = heuristics[-1].graph
     setup = time.perf_counter() - start
     result = lazy_alternation_search(task, heuristics, budget, preferred, successors=successors)
@@ -220,6 +221,10 @@ INTERNAL_SEARCHES: dict[str, SearchSpec] = {
 #: The search ``solve_task`` runs when none is named, and the one of the
 #: default policy (ocplan.search.policy): lazy GBFS, satisficing and fast.
 DEFAULT_SEARCH = "lazy_gbfs"
+# Whether lmcount's preferred operators join hFF's in the lama search:
+# lama-first takes hFF's only, and on the shared sat set the first plan
+# then costs about 5 % fewer expansions (bench/baseline-sat.md).
+LANDMARK_PREFERRED = False
 
 
 def _names(table: dict) -> str:

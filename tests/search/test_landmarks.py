@@ -16,7 +16,9 @@ from ocplan.errors import InputError
 from ocplan.pddl import parse_domain_file, parse_problem_file
 from ocplan.search import Status, solve_task
 from ocplan.search.heuristics.base import INF
+from ocplan.search.budget import Budget
 from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic, LandmarkGraph
+from ocplan.search.heuristics.relaxation import HFFHeuristic
 from ocplan.search.successors import SuccessorGenerator
 from ocplan.task.strips import bits
 from ocplan.validate.symbolic import validate_symbolic
@@ -155,7 +157,7 @@ def walk_states(task, heuristic, seed, steps=40):
 @pytest.mark.parametrize("name", ["gripper/p01", "blocks/p02", "logistics00/p01"])
 def test_lmcount_is_zero_exactly_on_goal_states_with_all_accepted(ipc_dir, name):
     task = load(ipc_dir, name)[2]
-    h = LandmarkCountHeuristic(task)
+    h = LandmarkCountHeuristic(task, progression="accept")
     mask = h.graph.mask
     for seed in range(20):
         previous = 0
@@ -178,7 +180,7 @@ def test_lmcount_is_zero_exactly_on_goal_states_with_all_accepted(ipc_dir, name)
 
 def test_a_landmark_is_accepted_only_after_its_ordering_parents(ipc_dir):
     task = load(ipc_dir, "logistics00/p01")[2]
-    h = LandmarkCountHeuristic(task)
+    h = LandmarkCountHeuristic(task, progression="accept")
     parents = h.graph.parents
     for seed in range(10):
         walk = walk_states(task, h, seed)
@@ -239,3 +241,172 @@ def test_unsolvable_and_trivial_tasks():
     task = RANDOM[0]
     goal_init = task.replace(init=task.goal_mask)
     assert solve_task(goal_init, "lama").plan.steps == ()
+
+
+# ---- reasonable orders, the "future" progression, novelty tie-breaking
+
+def lifted_reachable(task, graph):
+    from search_reference import reachable_states
+
+    lift = graph.lift or (lambda s: s)
+    return [lift(s) for s in reachable_states(task)]
+
+
+@pytest.mark.parametrize("task", RANDOM[:20], ids=lambda t: t.name)
+def test_proved_mutexes_hold_in_every_reachable_state(task):
+    from ocplan.search.heuristics.landmarks import interference_tables
+
+    graph = LandmarkGraph(task)
+    mutex = interference_tables(graph.view, graph.achievers)[3]
+    states = lifted_reachable(task, graph)
+    for s in states:
+        for f in bits(s):
+            assert not mutex[f] & s, (s, f)
+
+
+@pytest.mark.parametrize("name", ["gripper/p01", "blocks/p01", "miconic/p01"])
+def test_proved_mutexes_of_ipc_problems_hold(ipc_dir, name):
+    from ocplan.search.heuristics.landmarks import interference_tables
+
+    task = load(ipc_dir, name)[2]
+    graph = LandmarkGraph(task)
+    mutex = interference_tables(graph.view, graph.achievers)[3]
+    states = lifted_reachable(task, graph)
+    # the robot in one room, the lift at one floor; in blocks every achiever of
+    # a fact deletes its rivals only through a precondition: nothing proved
+    assert any(mutex) == (name != "blocks/p01")
+    for s in states:
+        for f in bits(s):
+            assert not mutex[f] & s, (s, f)
+
+
+def order_task():
+    """Goals a and b; achieving a deletes b: a should come first."""
+    from ocplan.task.strips import GroundTask, Operator
+
+    facts = (("a",), ("b",), ("c",))
+    ops = (Operator("make-a", (), (), (), (0,), (1,), 1),
+           Operator("make-b", (), (2,), (), (1,), (), 1),
+           Operator("make-c", (), (), (), (2,), (), 1))
+    return GroundTask(facts=facts, operators=ops, init=0, goal=(0, 1))
+
+
+def test_reasonable_order_from_a_deleting_achiever():
+    graph = LandmarkGraph(order_task())
+    assert (0, 1) in graph.reasonable and (1, 0) not in graph.reasonable
+    assert graph.reasonable_parents[1] == 1 << 0
+    assert not LandmarkGraph(order_task(), reasonable=False).reasonable
+    h = LandmarkCountHeuristic(order_task(), progression="future")
+    # b achieved before a is future again: it must be achieved after a
+    task = order_task()
+    h.root_function(task.init, 0)
+    s1 = task.apply(task.apply(task.init, 2), 1)  # c, then b
+    h.transition_function(0, 2, task.apply(task.init, 2), 1)
+    value, _ = h.transition_function(1, 1, s1, 2)
+    past, future, _ = h.accepted[2]
+    assert past >> 1 & 1 and future >> 1 & 1  # b reached, but needed again
+    assert value == future.bit_count() == 2  # a, and b again
+
+
+@pytest.mark.parametrize("name", ["logistics00/p01", "blocks/p02", "depot/p01", "gripper/p01"])
+def test_reasonable_orders_of_ipc_problems_are_well_formed(ipc_dir, name):
+    task = load(ipc_dir, name)[2]
+    graph = LandmarkGraph(task)
+    init = graph.view.init
+    for a, b in graph.reasonable:
+        assert a != b and graph.mask >> a & 1 and graph.mask >> b & 1
+        assert not init >> a & 1  # else satisfied at once
+        assert not graph.parents[a] >> b & 1  # not against a natural or gn order
+    if name == "logistics00/p01":
+        assert graph.reasonable  # load the truck before driving it away
+
+
+def future_walk(task, heuristic, seed, steps=40):
+    rng = random.Random(seed)
+    succ = SuccessorGenerator(task).function
+    s = task.init
+    h, _ = heuristic.root_function(s, 0)
+    out = [(s, heuristic.accepted[0], h)]
+    for sid in range(1, steps):
+        ops = succ(s)
+        if not ops:
+            break
+        o = rng.choice(ops)
+        s = task.apply(s, o)
+        h, pref = heuristic.transition_function(sid - 1, o, s, sid)
+        for p in pref:
+            assert task.applicable(s, p)
+        out.append((s, heuristic.accepted[sid], h))
+    return out
+
+
+@pytest.mark.parametrize("name", ["gripper/p01", "blocks/p02", "logistics00/p01"])
+def test_future_progression_tracks_past_and_future_landmarks(ipc_dir, name):
+    task = load(ipc_dir, name)[2]
+    h = LandmarkCountHeuristic(task, progression="future")
+    graph = h.graph
+    lm = graph.mask
+    for seed in range(10):
+        walk = future_walk(task, h, seed)
+        previous_past = 0
+        for (ps, (ppast, pfut, _), _), (s, (past, fut, _), value) in zip(walk, walk[1:]):
+            assert past == ppast | (s & lm)  # past only grows, by what is true
+            assert lm & ~past & ~fut == 0  # never reached: still future
+            for f in bits(fut & ~pfut):  # future again only by a rule
+                assert (task.goal_mask >> f & 1 and not s >> f & 1) or \
+                    (not s >> f & 1 and graph.gn_children[f] & ~past) or \
+                    graph.reasonable_parents[f] & ~past
+            for f in bits(pfut & ~fut):  # done only when this step made it true
+                assert s >> f & 1 and not ps >> f & 1
+            assert value == fut.bit_count() + (s & task.goal_neg_mask).bit_count()
+            previous_past = past
+        assert previous_past & ~lm == 0
+    # along a plan every landmark is reached
+    plan = solve_task(task, "lazy_gbfs", "hff").plan
+    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
+    s = task.init
+    h.root_function(s, 0)
+    for sid, step in enumerate(plan.steps, 1):
+        o = ops[(step.action, step.args)]
+        s = task.apply(s, o)
+        h.transition_function(sid - 1, o, s, sid)
+    assert h.accepted[len(plan)][0] == lm
+
+
+@pytest.mark.parametrize("name", SOLVE_IPC[:6])
+def test_lama_and_lazy_gbfs_with_and_without_novelty_landmark_preferences_and_acceptance(
+        ipc_dir, name, monkeypatch):
+    from ocplan.search import lazy, registry
+
+    dom, prob, task = load(ipc_dir, name)
+    for novelty in (True, False):
+        monkeypatch.setattr(lazy, "NOVELTY", novelty)
+        for pref in (True, False):
+            monkeypatch.setattr(registry, "LANDMARK_PREFERRED", pref)
+            validated(dom, prob, task, "lama", None)
+        validated(dom, prob, task, "lazy_gbfs", "hff")
+    r = lazy.lazy_alternation_search(
+        task, [HFFHeuristic(task), LandmarkCountHeuristic(task, progression="accept")],
+        Budget(20))
+    assert r.status is Status.SOLVED and replay(task, r.plan)
+
+
+def test_novelty_rank_prefers_states_with_a_new_fact_among_equal_h():
+    from ocplan.search.lazy import novelty_rank
+
+    seen: dict[int, int] = {}
+    assert novelty_rank(seen, 3, 0b011) == 6  # new facts: novelty 1
+    assert novelty_rank(seen, 3, 0b001) == 7  # nothing new at h 3
+    assert novelty_rank(seen, 2, 0b001) == 4  # h 2 has its own record
+    assert novelty_rank(seen, 3, 0b100) == 6
+
+
+@pytest.mark.parametrize("task", RANDOM, ids=lambda t: t.name)
+def test_searches_with_and_without_novelty_solve_every_solvable_random_task(task, monkeypatch):
+    from ocplan.search import lazy
+
+    for novelty in (True, False):
+        monkeypatch.setattr(lazy, "NOVELTY", novelty)
+        for search, h in (("lazy_gbfs", "hff"), ("lama", None)):
+            r = solve_task(task, search, h)
+            assert r.status is Status.SOLVED and replay(task, r.plan), (search, h, novelty)

@@ -61,7 +61,7 @@ class LandmarkGraph:
 
     def __init__(self, task: GroundTask, seconds: float = GENERATION_SECONDS,
                  use_hm1: bool = True, use_backchaining: bool = True,
-                 negation: bool = True) -> None:
+                 negation: bool = True, reasonable: bool = True) -> None:
         start = time.perf_counter()
         deadline = start + seconds
         self.lift = None
@@ -145,7 +145,78 @@ class LandmarkGraph:
         self.gn_children = gn_children
         self.natural = sorted(natural)
         self.greedy_necessary = sorted(gn)
+        self.reasonable = (self._reasonable_orders(view, lm, parents, gn, goals)
+                           if reasonable else [])
+        self.reasonable_parents = [0] * n
+        for a, b in self.reasonable:
+            self.reasonable_parents[b] |= 1 << a
         self.seconds = time.perf_counter() - start
+
+    def _reasonable_orders(self, view: GroundTask, lm: int, parents: list[int],
+                           gn: set[tuple[int, int]], goals: list[int]) -> list[tuple[int, int]]:
+        """Reasonable orders ``a ->r b`` (Hoffmann, Porteous and Sebastia 2004),
+        approximated as in LAMA: b must hold at some later point together with
+        something a is needed for, and achieving a *interferes* with b, so a
+        should come first (else b is destroyed and achieved again).
+
+        Candidates: for a goal landmark b, every other landmark; for another
+        b, the ordering parents (and their ancestors) of the landmarks b is
+        greedy-necessarily ordered before.  a interferes with b when every
+        achiever of a deletes b, or when something every achiever of a adds,
+        or a greedy-necessary parent of a, is mutex with b.  Mutex pairs are
+        proved by induction: not both true initially, and each one's
+        achievers all delete the other without adding it.  Orders against an
+        existing natural or greedy-necessary one, and from a landmark true
+        initially (satisfied at once), are left out."""
+        n = view.n_facts
+        init = view.init
+        kills, killers, shared_adds, mutex = interference_tables(view, self.achievers)
+        gn_parents = [0] * n
+        gn_children: list[list[int]] = [[] for _ in range(n)]
+        for a, b in gn:
+            gn_parents[b] |= 1 << a
+            gn_children[a].append(b)
+        ancestors: dict[int, int] = {}
+
+        def ancestors_of(f: int) -> int:
+            """Landmarks ordered (transitively) before f."""
+            known = ancestors.get(f)
+            if known is not None:
+                return known
+            out, todo = 0, parents[f]
+            while todo:
+                out |= todo
+                nxt = 0
+                for p in bits(todo):
+                    nxt |= parents[p]
+                todo = nxt & ~out
+            ancestors[f] = out
+            return out
+
+        goal_mask = 0
+        for g in goals:
+            goal_mask |= 1 << g
+        orders = []
+        for b in bits(lm):
+            bb = 1 << b
+            if goal_mask & bb:
+                cands = lm & ~bb
+            else:
+                cands = 0
+                for c in gn_children[b]:
+                    for p in bits(parents[c] & ~bb):
+                        cands |= (1 << p) | ancestors_of(p)
+                cands &= lm & ~bb
+            cands &= ~init
+            if not cands:
+                continue
+            mutex_b = mutex[b]
+            for a in bits(cands):
+                if parents[a] & bb:  # b is ordered before a already
+                    continue
+                if killers[b] >> a & 1 or shared_adds[a] & mutex_b or gn_parents[a] & mutex_b:
+                    orders.append((a, b))
+        return orders
 
     def _hm1_labels(self, n: int, init_facts: list[int], deadline: float):
         """Per fact its h^m=1 label (a fact mask; None: unreachable), or None
@@ -232,6 +303,34 @@ class LandmarkGraph:
         return reached
 
 
+def interference_tables(view: GroundTask, achievers: list[list[int]]):
+    """Per fact f, as fact masks: ``kills[f]``, the facts every achiever of f
+    deletes without adding them; ``killers[f]``, the facts whose every
+    achiever deletes f; ``shared_adds[f]``, the other facts every achiever of
+    f adds; ``mutex[f]``, the facts proved never true together with f: not
+    both true initially, and each one's achievers all delete the other (by
+    induction, no step makes both true).  A fact without achievers kills
+    nothing."""
+    n = view.n_facts
+    adds, dels = view.add_mask, view.del_mask
+    kills = [0] * n
+    shared_adds = [0] * n
+    for f in range(n):
+        if achievers[f]:
+            k = a = -1
+            for o in achievers[f]:
+                k &= dels[o] & ~adds[o]
+                a &= adds[o]
+            kills[f], shared_adds[f] = k, a & ~(1 << f)
+    killers = [0] * n
+    for f in range(n):
+        for b in bits(kills[f]):
+            killers[b] |= 1 << f
+    init = view.init
+    mutex = [killers[f] & kills[f] & (~init if init >> f & 1 else -1) for f in range(n)]
+    return kills, killers, shared_adds, mutex
+
+
 def landmark_graph(task: GroundTask) -> LandmarkGraph:
     """The task's landmark graph, built once per task (cached on it)."""
     graph = task.__dict__.get("_landmark_graph")
@@ -255,8 +354,15 @@ class LandmarkCountHeuristic(Heuristic):
     preferred_operators = True
     path_dependent = True
 
-    def __init__(self, task: GroundTask, graph: LandmarkGraph | None = None) -> None:
+    PROGRESSIONS = ("accept", "future")
+
+    def __init__(self, task: GroundTask, graph: LandmarkGraph | None = None,
+                 progression: str = "future", preferred: bool = True) -> None:
         super().__init__(task)
+        if progression not in self.PROGRESSIONS:
+            raise ValueError(f"unknown landmark progression {progression!r}")
+        self.progression = progression
+        preferred_ops = preferred
         graph = graph or landmark_graph(task)
         self.graph = graph
         lm = graph.mask
@@ -361,6 +467,12 @@ class LandmarkCountHeuristic(Heuristic):
             h = value(state, acc)
             return h, ([] if h == INF or not h else preferred(state, acc))
 
+        if not preferred_ops:  # as lama-first's landmark heuristic (pref=false)
+            def preferred(state, acc):
+                return []
+        if progression == "future":
+            transition, root = self._future_progression(task, graph, preferred)
+
         if lift is not None:
             def transition(parent_id, op, state, state_id, inner=transition, lift=lift):
                 return inner(parent_id, op, lift(state), state_id)
@@ -374,3 +486,74 @@ class LandmarkCountHeuristic(Heuristic):
         self.root_function = root
         self.function = lifted(lmcount, lift)
         self.preferred_function = lifted(lmcount_preferred, lift)
+
+    def _future_progression(self, task: GroundTask, graph: LandmarkGraph, preferred):
+        """``transition`` and ``root`` of the "future" progression, as in Fast
+        Downward since 2023: per node the landmarks *past* (true at some point
+        of its path) and *future* (still to be achieved, maybe again).  A
+        landmark stops being future when a transition makes it true; it is
+        future again when it is a false goal, false with a greedy-necessary
+        child not past, or ordered after a reasonable parent not past.  h is
+        the number of future landmarks, plus the true negative goals.
+        ``accepted[state_id]`` holds ``(past, future)``."""
+        lm = graph.mask
+        gm, gneg = task.goal_mask, task.goal_neg_mask
+        gn_children = graph.gn_children
+        rparents = graph.reasonable_parents
+        tails = heads = 0  # landmarks with greedy-necessary children; with reasonable parents
+        for f in graph.landmarks:
+            if gn_children[f]:
+                tails |= 1 << f
+            if rparents[f]:
+                heads |= 1 << f
+        goal_lms = gm & lm
+        no_achiever = 0
+        for f in task.goal:
+            if not graph.achievers[f]:
+                no_achiever |= 1 << f
+        accepted = self.accepted
+
+        def again(state, past, future, goal_lms=goal_lms, tails=tails, heads=heads,
+                  gn_children=gn_children, rparents=rparents):
+            """``future`` plus the landmarks required again."""
+            future |= goal_lms & ~state
+            r = tails & ~state & ~future
+            while r:
+                low = r & -r
+                r ^= low
+                if gn_children[low.bit_length() - 1] & ~past:
+                    future |= low
+            r = heads & ~future
+            while r:
+                low = r & -r
+                r ^= low
+                if rparents[low.bit_length() - 1] & ~past:
+                    future |= low
+            return future
+
+        def value(state, past, future):
+            if future & ~state & no_achiever:
+                return INF, []
+            h = future.bit_count() + (state & gneg).bit_count()
+            if not h:
+                return 0, []
+            # preferred: achievers of future landmarks whose ordering parents are past
+            return h, preferred(state, lm & ~(future & ~state))
+
+        def transition(parent_id, op, state, state_id, accepted=accepted):
+            ppast, pfuture, pstate = accepted[parent_id]
+            past = ppast | (state & lm)
+            future = pfuture & ~(state & ~pstate)
+            future = again(state, past, future)
+            accepted[state_id] = (past, future, state)
+            return value(state, past, future)
+
+        def root(state, state_id, accepted=accepted):
+            accepted.clear()
+            past = state & lm
+            future = (lm & ~state) | (past & heads)
+            future = again(state, past, future)
+            accepted[state_id] = (past, future, state)
+            return value(state, past, future)
+
+        return transition, root
