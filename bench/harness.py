@@ -721,7 +721,20 @@ def machine_note() -> str:
         pass
     load = os.getloadavg() if hasattr(os, "getloadavg") else (0, 0, 0)
     return (f"{cpu}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, "
-            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start")
+            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start; "
+            f"{install_note()}")
+
+
+def install_note() -> str:
+    """How OCPLAN_VENV holds ocplan.  An editable install (pip install -e)
+    adds an import hook that every Python process of the venv loads at
+    start-up, Fast Downward's driver and translator included: 0.03-0.05 s
+    per process here, a large share of a small problem's wall time.  Users
+    install regularly, so the committed figures come from regular installs."""
+    site = VENV / "lib" / f"python{sys.version_info[0]}.{sys.version_info[1]}" / "site-packages"
+    if any(site.glob("__editable__*ocplan*.pth")):
+        return f"venv {VENV}: EDITABLE ocplan install (start-up slower for every planner)"
+    return f"venv {VENV}: regular install"
 
 
 def code_version() -> str:

@@ -39,7 +39,7 @@ DEFAULT_BOOST = 1000
 # Whether the lazy searches break ties among equal h by novelty (novelty_rank)
 # when the caller does not say: on the shared IPC set the default then needs
 # 5 % fewer expansions (geometric mean; visitall p06 2,473 -> 515), on the sat
-# set the lama search 7 % (bench/baseline-sat.md).
+# set the lama search 7 % (bench/results/first-plan-switches.md).
 NOVELTY = True
 
 

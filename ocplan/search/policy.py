@@ -127,7 +127,7 @@ LMCUT_TRIAL_MIN_S = 5.0
 #: (``_lama_default``) instead of ``_lazy_default``: there one hFF call costs
 #: milliseconds, and lama's landmarks and relaxed plans need far fewer of them
 #: (parking and tidybot of the sat set: 6/6 solved at 30 s against 1/6;
-#: bench/baseline-sat.md).  The biggest unit-cost task of the 98 IPC
+#: bench/results/sat/report.md).  The biggest unit-cost task of the 98 IPC
 #: problems (grid p04) has 10,382 operators, parking and tidybot 23,958 to
 #: 31,104: the IPC problems keep ``_lazy_default``.
 LAMA_MIN_OPERATORS = 20_000
@@ -137,7 +137,7 @@ LAMA_MIN_OPERATORS = 20_000
 FIRST_COST_VIEW = "one"
 #: The first iteration's search: "lama" (lazy GBFS alternating hFF and
 #: lmcount, ``ocplan.search.lazy.lazy_alternation_search``) or "default"
-#: (``_lazy_default``).  On the sat set (bench/baseline-sat.md, 30 s) the
+#: (``_lazy_default``).  On the sat set (bench/results/sat/report.md, 30 s) the
 #: loop solves 49/60 with "lama" first, 44/60 with "default" first (the
 #: default as a whole 54/60 since big unit-cost tasks run lama, ``LAMA_MIN_OPERATORS``).
 FIRST_SEARCH = "lama"

@@ -117,7 +117,7 @@ def _lama_first(task, h, budget, weight, preferred, successors) -> SearchResult:
     # last in, first out, negative conditions as complement facts.  On parking
     # and tidybot it needs a tenth of the evaluations of FF's relaxed plans
     # (or of hadd's first in, first out); on data-network p01 and floortile
-    # p01 FF's do better (bench/baseline-sat.md).
+    # p01 FF's do better (bench/results/sat/report.md).
     if isinstance(h, HFFHeuristic):
         h = HFFHeuristic(_unit_costs(task), variant="hadd", negation=True, lifo=True)
     return _alternation(task, h, budget, preferred, successors)
@@ -223,7 +223,7 @@ INTERNAL_SEARCHES: dict[str, SearchSpec] = {
 DEFAULT_SEARCH = "lazy_gbfs"
 # Whether lmcount's preferred operators join hFF's in the lama search:
 # lama-first takes hFF's only, and on the shared sat set the first plan
-# then costs about 5 % fewer expansions (bench/baseline-sat.md).
+# then costs about 5 % fewer expansions (bench/results/first-plan-switches.md).
 LANDMARK_PREFERRED = False
 
 

@@ -47,6 +47,10 @@ from ocplan.task.strips import GroundTask, bits
 #: Seconds the landmark generation may take before it stops (keeping what is
 #: proved); the search then runs with fewer landmarks.
 GENERATION_SECONDS = 10.0
+#: lmcount's progression when none is named ("future" or "accept", see
+#: LandmarkCountHeuristic): with "future" the lama search's first plans on the
+#: sat set need 5 % fewer expansions (bench/results/first-plan-switches.md).
+DEFAULT_PROGRESSION = "future"
 
 
 class LandmarkGraph:
@@ -357,8 +361,9 @@ class LandmarkCountHeuristic(Heuristic):
     PROGRESSIONS = ("accept", "future")
 
     def __init__(self, task: GroundTask, graph: LandmarkGraph | None = None,
-                 progression: str = "future", preferred: bool = True) -> None:
+                 progression: str | None = None, preferred: bool = True) -> None:
         super().__init__(task)
+        progression = progression or DEFAULT_PROGRESSION
         if progression not in self.PROGRESSIONS:
             raise ValueError(f"unknown landmark progression {progression!r}")
         self.progression = progression
