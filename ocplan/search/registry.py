@@ -142,6 +142,7 @@ def _alternation(task, h, budget, preferred, successors) -> SearchResult:
     result.stats.extra.update(heuristics=",".join(x.name for x in heuristics),
                               landmarks=len(graph.landmarks),
                               landmark_orderings=len(graph.natural) + len(graph.greedy_necessary),
+                              reasonable_orders=len(graph.reasonable),
                               landmark_seconds=graph.seconds,
                               lmcount_setup_seconds=setup)
     return result
@@ -221,9 +222,10 @@ INTERNAL_SEARCHES: dict[str, SearchSpec] = {
 #: The search ``solve_task`` runs when none is named, and the one of the
 #: default policy (ocplan.search.policy): lazy GBFS, satisficing and fast.
 DEFAULT_SEARCH = "lazy_gbfs"
-# Whether lmcount's preferred operators join hFF's in the lama search:
-# lama-first takes hFF's only, and on the shared sat set the first plan
-# then costs about 5 % fewer expansions (bench/results/first-plan-switches.md).
+# Whether lmcount's preferred operators join hFF's in the lama search.
+# lama-first takes hFF's only; with lmcount's too, the first plans on the
+# shared sat set need a few % fewer expansions but two problems are lost at
+# 25 s (parking p03, spider p01; bench/results/first-plan-switches.md).
 LANDMARK_PREFERRED = False
 
 

@@ -205,6 +205,7 @@ def test_lmcount_and_lama_plans_are_valid(ipc_dir, name):
     r = validated(dom, prob, task, "lama", None)
     assert r.stats.extra["heuristics"] == "hff,lmcount"
     assert r.stats.extra["landmarks"] >= len(set(task.goal))
+    assert r.stats.extra["reasonable_orders"] == len(LandmarkGraph(task).reasonable)
     assert r.stats.evaluated >= r.stats.expanded > 0 and r.stats.extra["states"] > 0
 
 

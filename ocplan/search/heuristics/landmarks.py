@@ -17,6 +17,10 @@ where every real plan is a relaxed plan, so they are landmarks of the task:
   precondition shared by all of them holds in the state right before ``l``
   first becomes true: a landmark, *greedy-necessarily* ordered before ``l``.
   New landmarks are backchained from in turn.
+* **Reasonable orders** ``a ->r b`` (Hoffmann, Porteous and Sebastia 2004,
+  approximated as in LAMA; ``LandmarkGraph._reasonable_orders``): achieving
+  a would destroy b, which is needed later, so a should come first.  They
+  are advice, not facts about every plan.
 
 Each landmark is proved when found, so a time cap on the backchaining keeps
 what was found; the h^m=1 labels are sound only at their fix point, so when
@@ -26,11 +30,15 @@ Landmarks are fact ids, so the landmark sets (accepted, parents, children) are
 fact bitmasks like states: ``acc & state``, ``mask.bit_count()``.
 
 The heuristic (``LandmarkCountHeuristic``, "lmcount") is path-dependent, as
-LAMA's: per search node the set of *accepted* landmarks, the parent's plus the
+LAMA's.  By default (progression "future", as Fast Downward's since 2023)
+each search node keeps the landmarks *past* on its path and those *future*
+(not yet achieved, or required again: false goals, false with a
+greedy-necessary child not past, or with a reasonable parent not past); h =
+the future landmarks plus the true negative goals.  Progression "accept" is
+the older rule: per node the *accepted* landmarks, the parent's plus the
 landmarks true in the node whose ordering parents are all accepted at the
-parent (the initial state accepts its true landmarks).  h = landmarks not
-accepted + accepted ones required again (false goals, or false with a
-greedy-necessary child not yet accepted), plus the true negative goals.  The
+parent (the initial state accepts its true landmarks); h = landmarks not
+accepted + accepted ones required again, plus the true negative goals.  The
 lazy search (``ocplan.search.lazy``) passes it each parent -> child
 transition (``transition_function``); searches that only give a state get
 ``function``, a path-free approximation (accepted = the initial state's
@@ -367,7 +375,7 @@ class LandmarkCountHeuristic(Heuristic):
         if progression not in self.PROGRESSIONS:
             raise ValueError(f"unknown landmark progression {progression!r}")
         self.progression = progression
-        preferred_ops = preferred
+        preferred_ops = preferred  # the name ``preferred`` is the function below
         graph = graph or landmark_graph(task)
         self.graph = graph
         lm = graph.mask
@@ -500,7 +508,8 @@ class LandmarkCountHeuristic(Heuristic):
         future again when it is a false goal, false with a greedy-necessary
         child not past, or ordered after a reasonable parent not past.  h is
         the number of future landmarks, plus the true negative goals.
-        ``accepted[state_id]`` holds ``(past, future)``."""
+        ``accepted[state_id]`` holds ``(past, future, state)`` (the state: a
+        landmark true in the parent already was not made true by the step)."""
         lm = graph.mask
         gm, gneg = task.goal_mask, task.goal_neg_mask
         gn_children = graph.gn_children

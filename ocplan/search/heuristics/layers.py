@@ -11,9 +11,10 @@ Three ways to build a layer, with the same result:
 * one call of a compiled decision tree (``relaxed_step_function``,
   ``ocplan.search.decision_tree``), which must be compiled first.
 
-Which one is fastest depends on the task (per state, 4.6x apart either way on
-the IPC and satisficing sets), so ``layer_builder`` times the first two
-against each other and rents the tree (``ocplan.search.rent``).
+Which one is fastest depends on the task (per state they are up to an order
+of magnitude apart, each way round on some task of the IPC and satisficing
+sets), so ``layer_builder`` times the first two against each other and rents
+the tree (``ocplan.search.rent``).
 """
 from __future__ import annotations
 
