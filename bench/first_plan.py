@@ -8,6 +8,7 @@ instantiation; prints one tab-separated row per run (label, problem, status,
 seconds, expansions, plan cost on the real costs), so that several runs
 append to one file, and ``--summary FILE`` compares their labels against the
 first one (same-problem ratios of expansions and times, coverage).
+``--restarts N`` tries random restarts on the costed tasks (``restarting_lama``).
 
     python bench/first_plan.py --label A --out runs.tsv ../shared/benchmarks/sat/*/p0?.pddl
     python bench/first_plan.py --label N --set ocplan.search.lazy:NOVELTY=False \\
@@ -36,7 +37,8 @@ def apply_settings(settings: list[str]) -> None:
         setattr(importlib.import_module(mod), name, ast.literal_eval(value))
 
 
-def first_plan(problem: str, limit: float) -> tuple[str, float, int, int | None]:
+def first_plan(problem: str, limit: float,
+               restarts: int | None = None) -> tuple[str, float, int, int | None]:
     from ocplan import api
     from ocplan.search import policy, registry
     from ocplan.search.anytime import cost_view
@@ -45,15 +47,59 @@ def first_plan(problem: str, limit: float) -> tuple[str, float, int, int | None]
     task = api.instantiate(None, problem)
     view = cost_view(task, policy.FIRST_COST_VIEW)
     if task.unit_cost:
-        r = policy.solve_default(task, limit)
+        r, expanded = policy.solve_default(task, limit), None
+    elif restarts:
+        r, expanded = restarting_lama(view, start + limit, restarts)
     elif policy.FIRST_SEARCH == "lama":  # as policy.solve_anytime's first iteration
-        r = registry.run_search(view, "lama", None, None, None, limit, None, None,
-                                registry.DEFAULT_PROGRESS_INTERVAL, None)
+        r, expanded = registry.run_search(view, "lama", None, None, None, limit, None, None,
+                                          registry.DEFAULT_PROGRESS_INTERVAL, None), None
     else:
-        r = policy._lazy_default(view, limit)
+        r, expanded = policy._lazy_default(view, limit), None
     seconds = time.perf_counter() - start
     cost = policy._recost(task, r.plan).cost if r.plan is not None else None
-    return r.status.value, seconds, r.stats.expanded, cost
+    return r.status.value, seconds, expanded or r.stats.expanded, cost
+
+
+class _ShuffledSuccessors:
+    """A successor generator whose operator order is shuffled (seeded): the
+    lazy search's order among one state's successors."""
+
+    def __init__(self, task, seed: int) -> None:
+        import random
+
+        from ocplan.search.successors import SuccessorGenerator
+
+        inner = SuccessorGenerator(task).function
+        shuffle = random.Random(seed).shuffle
+
+        def function(state):
+            ops = inner(state)
+            shuffle(ops)
+            return ops
+
+        self.function = function
+
+
+def restarting_lama(view, deadline: float, first_budget: int):
+    """The lama search with restarts: a budget of ``first_budget`` stored
+    states, doubled at each restart; the first run in the usual order, the
+    later ones with each state's successors shuffled (seeds 1, 2, ...).
+    Returns the last result and the expansions of all runs."""
+    from ocplan.search import registry
+    from ocplan.search.budget import Budget
+    from ocplan.search.heuristics.relaxation import HFFHeuristic
+    from ocplan.search.result import Status
+
+    h = HFFHeuristic(view)
+    budget, seed, expanded = first_budget, 0, 0
+    while True:
+        left = max(0.0, deadline - time.perf_counter())
+        succ = _ShuffledSuccessors(view, seed) if seed else None
+        r = registry._alternation(view, h, Budget(left, max_states=budget), True, succ)
+        expanded += r.stats.expanded
+        if r.status is not Status.STATE_LIMIT:
+            return r, expanded
+        budget, seed = budget * 2, seed + 1
 
 
 def summary(path: str) -> None:
@@ -83,6 +129,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--label", default="run")
     ap.add_argument("--set", action="append", default=[], metavar="MODULE:NAME=VALUE")
     ap.add_argument("--limit", type=float, default=25.0, help="seconds per problem")
+    ap.add_argument("--restarts", type=int, metavar="STATES",
+                    help="costed tasks: the lama search with restarts, the first after "
+                         "STATES stored states, then at twice as many each time")
     ap.add_argument("--out", help="append the rows to this file (default: stdout only)")
     ap.add_argument("--summary", metavar="FILE", help="compare the labels of FILE and stop")
     args = ap.parse_args(argv)
@@ -93,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     out = open(args.out, "a") if args.out else None
     for prob in args.problems:
         try:
-            status, seconds, expanded, cost = first_plan(prob, args.limit)
+            status, seconds, expanded, cost = first_plan(prob, args.limit, args.restarts)
         except Exception as e:  # a refused problem is a row, not the end of the run
             status, seconds, expanded, cost = f"error:{type(e).__name__}", 0.0, 0, None
         row = "\t".join([args.label, "/".join(prob.split("/")[-2:]), status, f"{seconds:.3f}",
