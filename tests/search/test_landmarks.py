@@ -154,6 +154,20 @@ def walk_states(task, heuristic, seed, steps=40):
     return out
 
 
+def follow_a_plan(task, heuristic):
+    """The heuristic told each step of a lazy GBFS plan: (the last state, its
+    state id, its h)."""
+    plan = solve_task(task, "lazy_gbfs", "hff").plan
+    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
+    s = task.init
+    value, _ = heuristic.root_function(s, 0)
+    for sid, step in enumerate(plan.steps, 1):
+        o = ops[(step.action, step.args)]
+        s = task.apply(s, o)
+        value, _ = heuristic.transition_function(sid - 1, o, s, sid)
+    return s, len(plan), value
+
+
 @pytest.mark.parametrize("name", ["gripper/p01", "blocks/p02", "logistics00/p01"])
 def test_lmcount_is_zero_exactly_on_goal_states_with_all_accepted(ipc_dir, name):
     task = load(ipc_dir, name)[2]
@@ -167,15 +181,8 @@ def test_lmcount_is_zero_exactly_on_goal_states_with_all_accepted(ipc_dir, name)
             assert value != INF
             assert (value == 0) == (task.is_goal(s) and acc == mask)
     # along a plan, the goal state has everything accepted and h = 0
-    plan = solve_task(task, "lazy_gbfs", "hff").plan
-    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
-    s = task.init
-    h.root_function(s, 0)
-    for sid, step in enumerate(plan.steps, 1):
-        o = ops[(step.action, step.args)]
-        s = task.apply(s, o)
-        value, _ = h.transition_function(sid - 1, o, s, sid)
-    assert task.is_goal(s) and h.accepted[len(plan)] == mask and value == 0
+    s, sid, value = follow_a_plan(task, h)
+    assert task.is_goal(s) and h.accepted[sid] == mask and value == 0
 
 
 def test_a_landmark_is_accepted_only_after_its_ordering_parents(ipc_dir):
@@ -253,32 +260,30 @@ def lifted_reachable(task, graph):
     return [lift(s) for s in reachable_states(task)]
 
 
-@pytest.mark.parametrize("task", RANDOM[:20], ids=lambda t: t.name)
-def test_proved_mutexes_hold_in_every_reachable_state(task):
+def checked_mutexes(task):
+    """The graph's proved mutexes (per fact a mask), after checking that no
+    reachable state holds a pair."""
     from ocplan.search.heuristics.landmarks import interference_tables
 
     graph = LandmarkGraph(task)
     mutex = interference_tables(graph.view, graph.achievers)[3]
-    states = lifted_reachable(task, graph)
-    for s in states:
+    for s in lifted_reachable(task, graph):
         for f in bits(s):
             assert not mutex[f] & s, (s, f)
+    return mutex
+
+
+@pytest.mark.parametrize("task", RANDOM[:20], ids=lambda t: t.name)
+def test_proved_mutexes_hold_in_every_reachable_state(task):
+    checked_mutexes(task)
 
 
 @pytest.mark.parametrize("name", ["gripper/p01", "blocks/p01", "miconic/p01"])
 def test_proved_mutexes_of_ipc_problems_hold(ipc_dir, name):
-    from ocplan.search.heuristics.landmarks import interference_tables
-
-    task = load(ipc_dir, name)[2]
-    graph = LandmarkGraph(task)
-    mutex = interference_tables(graph.view, graph.achievers)[3]
-    states = lifted_reachable(task, graph)
+    mutex = checked_mutexes(load(ipc_dir, name)[2])
     # the robot in one room, the lift at one floor; in blocks every achiever of
     # a fact deletes its rivals only through a precondition: nothing proved
     assert any(mutex) == (name != "blocks/p01")
-    for s in states:
-        for f in bits(s):
-            assert not mutex[f] & s, (s, f)
 
 
 def order_task():
@@ -322,25 +327,6 @@ def test_reasonable_orders_of_ipc_problems_are_well_formed(ipc_dir, name):
         assert graph.reasonable  # load the truck before driving it away
 
 
-def future_walk(task, heuristic, seed, steps=40):
-    rng = random.Random(seed)
-    succ = SuccessorGenerator(task).function
-    s = task.init
-    h, _ = heuristic.root_function(s, 0)
-    out = [(s, heuristic.accepted[0], h)]
-    for sid in range(1, steps):
-        ops = succ(s)
-        if not ops:
-            break
-        o = rng.choice(ops)
-        s = task.apply(s, o)
-        h, pref = heuristic.transition_function(sid - 1, o, s, sid)
-        for p in pref:
-            assert task.applicable(s, p)
-        out.append((s, heuristic.accepted[sid], h))
-    return out
-
-
 @pytest.mark.parametrize("name", ["gripper/p01", "blocks/p02", "logistics00/p01"])
 def test_future_progression_tracks_past_and_future_landmarks(ipc_dir, name):
     task = load(ipc_dir, name)[2]
@@ -348,7 +334,7 @@ def test_future_progression_tracks_past_and_future_landmarks(ipc_dir, name):
     graph = h.graph
     lm = graph.mask
     for seed in range(10):
-        walk = future_walk(task, h, seed)
+        walk = walk_states(task, h, seed)
         previous_past = 0
         for (ps, (ppast, pfut, _), _), (s, (past, fut, _), value) in zip(walk, walk[1:]):
             assert past == ppast | (s & lm)  # past only grows, by what is true
@@ -363,15 +349,8 @@ def test_future_progression_tracks_past_and_future_landmarks(ipc_dir, name):
             previous_past = past
         assert previous_past & ~lm == 0
     # along a plan every landmark is reached
-    plan = solve_task(task, "lazy_gbfs", "hff").plan
-    ops = {(o.name, o.args): i for i, o in enumerate(task.operators)}
-    s = task.init
-    h.root_function(s, 0)
-    for sid, step in enumerate(plan.steps, 1):
-        o = ops[(step.action, step.args)]
-        s = task.apply(s, o)
-        h.transition_function(sid - 1, o, s, sid)
-    assert h.accepted[len(plan)][0] == lm
+    _, sid, _ = follow_a_plan(task, h)
+    assert h.accepted[sid][0] == lm
 
 
 @pytest.mark.parametrize("name", SOLVE_IPC[:6])

@@ -182,7 +182,7 @@ class LandmarkGraph:
         initially (satisfied at once), are left out."""
         n = view.n_facts
         init = view.init
-        kills, killers, shared_adds, mutex = interference_tables(view, self.achievers)
+        _, killers, shared_adds, mutex = interference_tables(view, self.achievers)
         gn_parents = [0] * n
         gn_children: list[list[int]] = [[] for _ in range(n)]
         for a, b in gn:
@@ -484,7 +484,7 @@ class LandmarkCountHeuristic(Heuristic):
             def preferred(state, acc):
                 return []
         if progression == "future":
-            transition, root = self._future_progression(task, graph, preferred)
+            transition, root = self._future_progression(task, graph, preferred, no_achiever)
 
         if lift is not None:
             def transition(parent_id, op, state, state_id, inner=transition, lift=lift):
@@ -500,7 +500,8 @@ class LandmarkCountHeuristic(Heuristic):
         self.function = lifted(lmcount, lift)
         self.preferred_function = lifted(lmcount_preferred, lift)
 
-    def _future_progression(self, task: GroundTask, graph: LandmarkGraph, preferred):
+    def _future_progression(self, task: GroundTask, graph: LandmarkGraph, preferred,
+                            no_achiever: int):
         """``transition`` and ``root`` of the "future" progression, as in Fast
         Downward since 2023: per node the landmarks *past* (true at some point
         of its path) and *future* (still to be achieved, maybe again).  A
@@ -521,10 +522,6 @@ class LandmarkCountHeuristic(Heuristic):
             if rparents[f]:
                 heads |= 1 << f
         goal_lms = gm & lm
-        no_achiever = 0
-        for f in task.goal:
-            if not graph.achievers[f]:
-                no_achiever |= 1 << f
         accepted = self.accepted
 
         def again(state, past, future, goal_lms=goal_lms, tails=tails, heads=heads,
