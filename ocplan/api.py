@@ -14,6 +14,7 @@ TYPE_CHECKING = False
 if TYPE_CHECKING:  # typing costs 4.5 ms at start-up; annotations only need it for checkers
     from typing import Any
 
+from ocplan.collector import collector_paused
 from ocplan.errors import InputError
 from ocplan.files import check_input_file
 from ocplan.library import library_domain_file
@@ -123,8 +124,9 @@ def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
             raise InputError("a domain is needed when the problem is given as an AST")
         domain = find_domain_file(problem_file)
     domain_file = None if isinstance(domain, ast.Domain) else str(domain)
-    dom = domain if isinstance(domain, ast.Domain) else parse_domain_file(domain)
-    prob = problem if isinstance(problem, ast.Problem) else parse_problem_file(problem, dom)
+    with collector_paused():
+        dom = domain if isinstance(domain, ast.Domain) else parse_domain_file(domain)
+        prob = problem if isinstance(problem, ast.Problem) else parse_problem_file(problem, dom)
     return dom, prob, domain_file, problem_file
 
 
@@ -256,10 +258,12 @@ def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool):
     if symmetric:
         from ocplan.search.symmetry import symmetric_instantiate
 
-        return symmetric_instantiate(lifted, prob)
+        with collector_paused():
+            return symmetric_instantiate(lifted, prob)
     from ocplan.task.instantiate import instantiate as _instantiate
 
-    return _instantiate(lifted, prob)
+    with collector_paused():
+        return _instantiate(lifted, prob)
 
 
 def _postprocess(task, result: SearchResult) -> Plan | None:

@@ -166,14 +166,18 @@ class _Scope:
         self.objects = objects
         self.variables = variables
         self.supertypes = supertypes
+        self._compatible: dict[tuple, bool] = {}  # (have, want) -> compatible; a problem's
+        # init asks the same few questions tens of thousands of times
 
     def compatible(self, have: tuple[str, ...], want: tuple[str, ...]) -> bool:
         """Could an argument of type ``have`` ever be an instance of ``want``?"""
-        for h in have:
-            for w in want:
-                if w in self.supertypes.get(h, (h, "object")) or h in self.supertypes.get(w, (w, "object")):
-                    return True
-        return False
+        known = self._compatible.get((have, want))
+        if known is None:
+            sup = self.supertypes
+            known = self._compatible[have, want] = any(
+                w in sup.get(h, (h, "object")) or h in sup.get(w, (w, "object"))
+                for h in have for w in want)
+        return known
 
     def term(self, tok: SExpr, context: str) -> tuple[ast.Term, tuple[str, ...]]:
         if not isinstance(tok, Token):
@@ -289,6 +293,7 @@ class _Scope:
         variables = dict(self.variables)
         variables.update((p.name, p.types) for p in params)
         inner = _Scope(self.predicates, self.objects, variables, self.supertypes, self.lenient)
+        inner._compatible = self._compatible  # the same types
         return inner, tuple(params)
 
     def _refuse(self, node: SList, context: str) -> None:

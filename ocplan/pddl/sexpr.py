@@ -9,6 +9,8 @@ levels, so the limit protects them from a RecursionError on hostile input.  Prin
 """
 from __future__ import annotations
 
+import re
+
 from ocplan.errors import PDDLSyntaxError, Span
 from ocplan.records import Record
 
@@ -44,8 +46,6 @@ class SList(Record):
 
 SExpr = Token | SList
 
-_DELIMS = frozenset("();")
-
 
 def render(node: SExpr, limit: int | None = None) -> str:
     """The text of ``node`` as ``(a (b c))``, without recursion (any depth);
@@ -77,53 +77,47 @@ def render(node: SExpr, limit: int | None = None) -> str:
     return "".join(out)
 
 
+# One token of a line: a parenthesis, a comment (to the end of the line) or a
+# word.  A '?' always starts a new word: real domains write "(aircraft?a)".
+# Whitespace between tokens is what finditer skips; ``\s`` is str.isspace.
+_TOKEN = re.compile(r"[()]|;.*|[^\s();][^\s();?]*")
+
+
 def read(text: str, source: str = "<string>") -> list[SExpr]:
     """Parse ``text`` into its top-level s-expressions.
 
     Raises PDDLSyntaxError for an unbalanced parenthesis or a stray character.
     """
+    # Line by line, so that a token's column is its match offset (lines end at
+    # "\n" only, as a PDDL file's line numbers count them); the regular
+    # expression scans the characters, this loop only sees tokens.
     stack: list[tuple[Span, list[SExpr]]] = []
     top: list[SExpr] = []
-    line, line_start = 1, 0
-    i, n = 0, len(text)
-    while i < n:
-        c = text[i]
-        if c == "\n":
-            line += 1
-            line_start = i + 1
-            i += 1
-        elif c.isspace():
-            i += 1
-        elif c == ";":
-            j = text.find("\n", i)
-            i = n if j < 0 else j
-        elif c == "(":
-            if len(stack) >= MAX_DEPTH:
-                raise PDDLSyntaxError(
-                    f"parentheses nested more than {MAX_DEPTH} levels deep (the limit)",
-                    Span(source, line, i - line_start + 1))
-            stack.append((Span(source, line, i - line_start + 1), []))
-            i += 1
-        elif c == ")":
-            if not stack:
-                raise PDDLSyntaxError("unexpected ')' with no matching '('",
-                                      Span(source, line, i - line_start + 1))
-            span, items = stack.pop()
-            node = SList(tuple(items), span)
-            (stack[-1][1] if stack else top).append(node)
-            i += 1
-        else:
-            # A '?' always starts a new word: real domains write "(aircraft?a)".
-            j = i + 1
-            while j < n and not text[j].isspace() and text[j] not in _DELIMS and text[j] != "?":
-                j += 1
-            word = text[i:j]
-            if not word.isprintable():
-                raise PDDLSyntaxError(f"unexpected character {word!r}",
-                                      Span(source, line, i - line_start + 1))
-            tok = Token(word.lower(), Span(source, line, i - line_start + 1))
-            (stack[-1][1] if stack else top).append(tok)
-            i = j
+    items = top
+    finditer = _TOKEN.finditer
+    for line, text_line in enumerate(text.split("\n"), 1):
+        for m in finditer(text_line):
+            word = m.group()
+            c = word[0]
+            if c == "(":
+                if len(stack) >= MAX_DEPTH:
+                    raise PDDLSyntaxError(
+                        f"parentheses nested more than {MAX_DEPTH} levels deep (the limit)",
+                        Span(source, line, m.start() + 1))
+                items = []
+                stack.append((Span(source, line, m.start() + 1), items))
+            elif c == ")":
+                if not stack:
+                    raise PDDLSyntaxError("unexpected ')' with no matching '('",
+                                          Span(source, line, m.start() + 1))
+                span, done = stack.pop()
+                items = stack[-1][1] if stack else top
+                items.append(SList(tuple(done), span))
+            elif c != ";":
+                if not word.isprintable():
+                    raise PDDLSyntaxError(f"unexpected character {word!r}",
+                                          Span(source, line, m.start() + 1))
+                items.append(Token(word.lower(), Span(source, line, m.start() + 1)))
     if stack:
         raise PDDLSyntaxError("unbalanced parentheses: this '(' is never closed", stack[-1][0])
     return top

@@ -3,6 +3,7 @@ one line ``FILE[:LINE:COL]: error: ...`` with exit code 2 (never a traceback,
 never exit 70, never a hang), on both readers of the solve command line (the
 quick one of ``ocplan.entry`` and click's) and in ``ocplan validate``."""
 import os
+import random
 import subprocess
 import sys
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 
 from ocplan import exitcodes
 from ocplan.api import domain_names_beside, find_domain_file
-from ocplan.errors import SHORTEN_LIMIT, InputError, PDDLSyntaxError, shorten
+from ocplan.errors import SHORTEN_LIMIT, InputError, PDDLSyntaxError, Span, shorten
 from ocplan.files import MAX_INPUT_BYTES, read_text
 from ocplan.pddl.sexpr import MAX_DEPTH, SList, Token, read, render
 
@@ -111,6 +112,75 @@ def test_reader_limit():
     with pytest.raises(PDDLSyntaxError) as e:
         read("\n  " + "(" * (MAX_DEPTH + 1) + ")" * (MAX_DEPTH + 1), "f.pddl")
     assert str(e.value).startswith(f"f.pddl:2:{MAX_DEPTH + 3}: error: ")
+
+
+def reference_read(text, source):
+    """The reader written the obvious way, one character at a time: what
+    ``read`` must give (nodes, spans, the first error's message)."""
+    stack, top, line, col, i = [], [], 1, 1, 0
+    while i < len(text):
+        c = text[i]
+        here = Span(source, line, col)
+        if c == ";":  # a comment runs to the end of the line
+            while i < len(text) and text[i] != "\n":
+                i, col = i + 1, col + 1
+            continue
+        if c == "(":
+            if len(stack) >= MAX_DEPTH:
+                raise PDDLSyntaxError(
+                    f"parentheses nested more than {MAX_DEPTH} levels deep (the limit)", here)
+            stack.append((here, []))
+        elif c == ")":
+            if not stack:
+                raise PDDLSyntaxError("unexpected ')' with no matching '('", here)
+            span, items = stack.pop()
+            (stack[-1][1] if stack else top).append(SList(tuple(items), span))
+        elif not c.isspace():
+            j = i + 1
+            while j < len(text) and not text[j].isspace() and text[j] not in "();?":
+                j += 1
+            if not text[i:j].isprintable():
+                raise PDDLSyntaxError(f"unexpected character {text[i:j]!r}", here)
+            (stack[-1][1] if stack else top).append(Token(text[i:j].lower(), here))
+            i, col = j, col + (j - i)
+            continue
+        line, col = (line + 1, 1) if c == "\n" else (line, col + 1)
+        i += 1
+    if stack:
+        raise PDDLSyntaxError("unbalanced parentheses: this '(' is never closed", stack[-1][0])
+    return top
+
+
+def read_outcome(reader, text):
+    try:
+        return reader(text, "f.pddl")
+    except PDDLSyntaxError as e:
+        return str(e)
+
+
+def same_nodes(a, b):
+    """Equal, spans included (a node's == leaves its span out)."""
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    return len(a) == len(b) and all(
+        type(x) is type(y) and x.span == y.span and (
+            x.text == y.text if isinstance(x, Token) else same_nodes(x.items, y.items))
+        for x, y in zip(a, b))
+
+
+def test_the_reader_agrees_with_a_character_by_character_reference():
+    rng = random.Random(0)
+    # Parentheses, comments, '?', the whitespace str.isspace knows beyond ASCII,
+    # control and non-ASCII characters, upper case.
+    alphabet = "()()?;;  \t\n\n\r\x0b\x0c\x1c\x85\xa0\u2028aB?-:\x00\x07\xe9"
+    for _ in range(20_000):
+        text = "".join(rng.choice(alphabet) for _ in range(rng.randint(0, 40)))
+        assert same_nodes(read_outcome(read, text), read_outcome(reference_read, text)), text
+    for path in sorted((ROOT / "domains").rglob("*.pddl"))[:40]:
+        text = path.read_text()
+        assert same_nodes(read_outcome(read, text), read_outcome(reference_read, text)), path
+    deep = "(" * (MAX_DEPTH + 1)
+    assert read_outcome(read, deep) == read_outcome(reference_read, deep)
 
 
 def test_printing_a_node_never_recurses():
