@@ -60,17 +60,22 @@ class SearchSpec:
     or "never"."""
 
     __slots__ = ("name", "run", "description", "uses_heuristic", "default_heuristic",
-                 "optimality", "default_weight", "default_preferred")
+                 "optimality", "default_weight", "default_preferred", "make_heuristic")
 
     def __init__(self, name: str, run: SearchRunner, description: str, uses_heuristic: bool,
                  default_heuristic: str | None, optimality: str,
                  default_weight: float | None = None,
-                 default_preferred: bool | None = None) -> None:
+                 default_preferred: bool | None = None,
+                 make_heuristic: Callable[[str, GroundTask], Heuristic] | None = None) -> None:
         self.name, self.run, self.description = name, run, description
         self.uses_heuristic, self.default_heuristic = uses_heuristic, default_heuristic
         self.optimality = optimality
         self.default_weight = default_weight        # only searches with a weight
         self.default_preferred = default_preferred  # only searches with preferred ops
+        # (name, task) -> the heuristic this search runs for the name (default:
+        # ``make_heuristic``); lama's hFF is its own, and building the plain
+        # one first would cost tidybot's 30,000 operators a tenth of a second.
+        self.make_heuristic = make_heuristic
 
 
 HEURISTICS: dict[str, HeuristicSpec] = {
@@ -101,16 +106,20 @@ def _lazy_gbfs(task, h, budget, weight, preferred, successors) -> SearchResult:
 
 def _lama(task, h, budget, weight, preferred, successors) -> SearchResult:
     # LAMA's first iteration: lazy GBFS with the named heuristic (hFF by
-    # default, on unit costs as lama-first's; FF's relaxed plans) and lmcount
+    # default, on unit costs as lama-first's: ``_lama_heuristic``) and lmcount
     # (unit counts) in alternating open lists, preferred operators of both,
     # boost 1000 (ocplan.search.lazy.lazy_alternation_search).
-    if isinstance(h, HFFHeuristic) and not task.unit_cost:
-        # As lama-first (cost_type=one): hFF on unit costs, FF's relaxed plans.
-        h = HFFHeuristic(_unit_costs(task))
     return _alternation(task, h, budget, preferred, successors)
 
 
-def _lama_first(task, h, budget, weight, preferred, successors) -> SearchResult:
+def _lama_heuristic(name: str, task: GroundTask) -> Heuristic:
+    if name == "hff" and not task.unit_cost:
+        # As lama-first (cost_type=one): hFF on unit costs, FF's relaxed plans.
+        return HFFHeuristic(_unit_costs(task))
+    return make_heuristic(name, task)
+
+
+def _lama_first_heuristic(name: str, task: GroundTask) -> Heuristic:
     # The lama search with Fast Downward lama-first's hFF instead (the
     # default policy's on big unit-cost tasks, ocplan.search.policy): relaxed
     # plans of hadd best supporters on unit costs, facts of equal cost taken
@@ -118,9 +127,9 @@ def _lama_first(task, h, budget, weight, preferred, successors) -> SearchResult:
     # and tidybot it needs a tenth of the evaluations of FF's relaxed plans
     # (or of hadd's first in, first out); on data-network p01 and floortile
     # p01 FF's do better (bench/results/sat/report.md).
-    if isinstance(h, HFFHeuristic):
-        h = HFFHeuristic(_unit_costs(task), variant="hadd", negation=True, lifo=True)
-    return _alternation(task, h, budget, preferred, successors)
+    if name == "hff":
+        return HFFHeuristic(_unit_costs(task), variant="hadd", negation=True, lifo=True)
+    return make_heuristic(name, task)
 
 
 def _unit_costs(task):
@@ -198,7 +207,8 @@ SEARCHES: dict[str, SearchSpec] = {
                    True, "hff", "never", default_preferred=True),
         SearchSpec("lama", _lama,
                    "LAMA's first iteration: lazy greedy, hFF and lmcount alternating, "
-                   "preferred operators", True, "hff", "never", default_preferred=True),
+                   "preferred operators", True, "hff", "never", default_preferred=True,
+                   make_heuristic=_lama_heuristic),
         SearchSpec("gbfs", _gbfs, "eager greedy best-first", True, "hff", "never",
                    default_preferred=False),
         SearchSpec("astar", _astar, "A* (weight 1) or weighted A* (f = g + w*h)", True,
@@ -213,10 +223,10 @@ SEARCHES: dict[str, SearchSpec] = {
 
 #: Searches only the policies run (ocplan.search.policy), not offered by name.
 INTERNAL_SEARCHES: dict[str, SearchSpec] = {
-    "lama_first": SearchSpec("lama_first", _lama_first,
+    "lama_first": SearchSpec("lama_first", _lama,
                              "lama with lama-first's hFF (hadd supporters, ties last in first "
                              "out, negative conditions as facts)", True, "hff", "never",
-                             default_preferred=True),
+                             default_preferred=True, make_heuristic=_lama_first_heuristic),
 }
 
 #: The search ``solve_task`` runs when none is named, and the one of the
@@ -308,7 +318,7 @@ def run_search(task: GroundTask, search: str, heuristic: str | None, weight: flo
         t0 = time.perf_counter()
         successors = SuccessorGenerator(task)
         t1 = time.perf_counter()
-        h = make_heuristic(h_name, task) if spec.uses_heuristic else None
+        h = (spec.make_heuristic or make_heuristic)(h_name, task) if spec.uses_heuristic else None
         t2 = time.perf_counter()
         if budget.timed_out():  # set-up alone used the time
             result = SearchResult(Status.TIMEOUT, None,

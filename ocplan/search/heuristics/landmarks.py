@@ -94,6 +94,8 @@ class LandmarkGraph:
             for f in adds[o]:
                 achievers[f].append(o)
         self._pre, self._adds, self._pre_of = pre, adds, pre_of
+        self._pre_count = [len(p) for p in pre]
+        self._no_pre = [o for o, p in enumerate(pre) if not p]
         self.achievers = achievers
         init = view.init
         init_facts = bits(init)
@@ -288,30 +290,50 @@ class LandmarkGraph:
 
     def _reach_without(self, n: int, init_facts: list[int], fact: int) -> bytearray:
         """Facts reached by the relaxed exploration from the initial state
-        without the operators that add ``fact`` (a 0/1 byte per fact)."""
+        without the operators that add ``fact`` (a 0/1 byte per fact), as far
+        as the preconditions of those operators are concerned: the exploration
+        stops once all of them are reached, the only facts the caller reads."""
         pre, adds, pre_of = self._pre, self._adds, self._pre_of
-        banned = set(self.achievers[fact])
+        banned = self.achievers[fact]
+        wanted = bytearray(n)
+        for o in banned:
+            for q in pre[o]:
+                wanted[q] = 1
         reached = bytearray(n)
         stack = []
         for f in init_facts:
             reached[f] = 1
             stack.append(f)
-        missing = [len(p) for p in pre]
-        for o, c in enumerate(missing):
-            if c == 0 and o not in banned:
+        left = sum(wanted) - sum(1 for f in init_facts if wanted[f])
+        if not left:
+            return reached
+        missing = self._pre_count[:]
+        for o in banned:
+            missing[o] = -1  # never reaches 0: a banned operator never fires
+        for o in self._no_pre:
+            if missing[o] == 0:
                 for f in adds[o]:
                     if not reached[f]:
                         reached[f] = 1
                         stack.append(f)
+                        if wanted[f]:
+                            left -= 1
+                            if not left:
+                                return reached
         pop, push = stack.pop, stack.append
         while stack:
             for o in pre_of[pop()]:
-                missing[o] -= 1
-                if not missing[o] and o not in banned:
+                c = missing[o] - 1
+                missing[o] = c
+                if not c:
                     for f in adds[o]:
                         if not reached[f]:
                             reached[f] = 1
                             push(f)
+                            if wanted[f]:
+                                left -= 1
+                                if not left:
+                                    return reached
         return reached
 
 
