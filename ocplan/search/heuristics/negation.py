@@ -25,7 +25,7 @@ conditional effects apart; not compiled here), get the task itself.
 """
 from __future__ import annotations
 
-from ocplan.task.strips import GroundTask, mask
+from ocplan.task.strips import GroundTask, Operator, mask
 
 
 def negated_facts(task: GroundTask) -> list[int]:
@@ -51,12 +51,15 @@ def negation_view(task: GroundTask):
         negset = set(neg)
         facts = list(task.facts) + [("not",) + tuple(task.facts[f]) if f in negset
                                     else ("ocplan:unused", str(f)) for f in range(n)]
+        # Operators list ascending fact ids (instantiation sorts them) and the
+        # complements' ids are above every fact's: appending keeps them ascending.
         ops = []
         for op in task.operators:
-            ops.append(op.replace(
-                pre=tuple(sorted({*op.pre, *(n + f for f in op.pre_neg)})), pre_neg=(),
-                add=tuple(sorted({*op.add, *(n + f for f in op.delete if f in negset)})),
-                delete=tuple(sorted({*op.delete, *(n + f for f in op.add if f in negset)}))))
+            pre_neg, add, delete = op.pre_neg, op.add, op.delete
+            ops.append(Operator(
+                op.name, op.args, op.pre + tuple([n + f for f in pre_neg]) if pre_neg else op.pre,
+                (), add + tuple([n + f for f in delete if f in negset]),
+                delete + tuple([n + f for f in add if f in negset]), op.cost, op.effects))
         negmask = mask(neg)
 
         def lift(state, negmask=negmask, n=n):
