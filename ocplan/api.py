@@ -115,15 +115,23 @@ def domain_names_beside(problem_name: str) -> list[str]:
     return [name for name in names if name != problem_name]  # never the problem itself
 
 
-def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
-         ) -> tuple[ast.Domain, ast.Problem, str | None, str | None]:
-    """Parse (or pass through) a domain and a problem; returns both and their files."""
+def files_of(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
+             ) -> tuple[str | None, str | None]:
+    """The domain and problem files ``load`` reads (None for an AST given);
+    without a domain, the one found for the problem (``find_domain_file``)."""
     problem_file = None if isinstance(problem, ast.Problem) else str(problem)
     if domain is None:
         if problem_file is None:
             raise InputError("a domain is needed when the problem is given as an AST")
         domain = find_domain_file(problem_file)
-    domain_file = None if isinstance(domain, ast.Domain) else str(domain)
+    return (None if isinstance(domain, ast.Domain) else str(domain)), problem_file
+
+
+def load(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem
+         ) -> tuple[ast.Domain, ast.Problem, str | None, str | None]:
+    """Parse (or pass through) a domain and a problem; returns both and their files."""
+    domain_file, problem_file = files_of(domain, problem)
+    domain = domain if domain_file is None else domain_file
     with collector_paused():
         dom = domain if isinstance(domain, ast.Domain) else parse_domain_file(domain)
         prob = problem if isinstance(problem, ast.Problem) else parse_problem_file(problem, dom)
@@ -169,26 +177,36 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     the plan: ``ocplan.search.postprocess``) unless ``eliminate=False``.
     """
     t0 = time.perf_counter()
-    dom, prob, domain_file, problem_file = load(domain, problem)
-    t1 = time.perf_counter()
-    from ocplan.search.policy import run_configuration
-
     from ocplan.timelimit import OutOfTime, time_limit as limited
 
     def remaining() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
 
-    try:
-        with limited(remaining()):
-            # Structural symmetry (orbit search) pays off for optimal search only.
-            task = _ground(dom, prob, symmetric=optimal)
-    except OutOfTime:
+    def stopped(stage: str, t1: float, warnings: tuple[str, ...] = ()) -> SolveResult:
         t2 = time.perf_counter()
         statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
-                      "search_s": 0.0, "total_s": round(t2 - t0, 6),
-                      "stopped_in": "instantiation"}
+                      "search_s": 0.0, "total_s": round(t2 - t0, 6), "stopped_in": stage}
         return SolveResult(Status.TIMEOUT, None, domain_file, problem_file, {}, statistics,
-                           True, (*dom.warnings, *prob.warnings))
+                           True, warnings)
+
+    domain_file, problem_file = files_of(domain, problem)
+    # The collector stays paused until each timer is stopped: collecting what an
+    # interrupted stage left takes long enough for the timer's repeat to fire
+    # on the way out of its block (ocplan.timelimit).
+    with collector_paused():
+        try:
+            with limited(remaining()):  # a problem file of megabytes parses for seconds
+                dom, prob, _, _ = load(domain_file or domain, problem_file or problem)
+        except OutOfTime:
+            return stopped("parsing", time.perf_counter())
+        t1 = time.perf_counter()
+        try:
+            with limited(remaining()):
+                # Structural symmetry (orbit search) pays off for optimal search only.
+                task = _ground(dom, prob, symmetric=optimal)
+        except OutOfTime:
+            return stopped("instantiation", t1, (*dom.warnings, *prob.warnings))
+    from ocplan.search.policy import run_configuration
     t2 = time.perf_counter()
     counts = _CountsSoFar(progress)
     try:

@@ -42,8 +42,11 @@ class time_limit:
         if self.seconds <= 0:
             raise OutOfTime()
 
-        def expire(signum, frame):
-            if self._active:
+        def expire(signum, frame, exit_code=type(self).__exit__.__code__):
+            # Not on the way into __exit__ itself: the repeat can fire while a
+            # stopped block unwinds, and raising before __exit__'s first line
+            # would leave the timer running after the block.
+            if self._active and frame.f_code is not exit_code:
                 raise OutOfTime()
 
         self._old = signal.signal(signal.SIGALRM, expire)

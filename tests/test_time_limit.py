@@ -90,3 +90,45 @@ def test_an_expiry_that_is_swallowed_comes_again():
                 pass
     assert time.perf_counter() - t < 2.0
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_parsing_stops_at_the_time_limit(tmp_path):
+    """A problem file of megabytes parses for seconds: the limit holds there too,
+    in the API and on the command line (exit 20, one line saying where)."""
+    import subprocess
+    import sys
+
+    from ocplan import exitcodes
+
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    facts = " ".join(f"(o x{i})" for i in range(300_000))  # about 4 MB
+    objects = " ".join(f"x{i}" for i in range(300_000))
+    problem = tmp_path / "p.pddl"
+    problem.write_text(f"(define (problem big) (:domain big) (:objects {objects}) "
+                       f"(:init {facts}) (:goal (done x0 x1 x2 x3 x4)))")
+    t = time.perf_counter()
+    result = solve(problem, time_limit=0.3)
+    assert time.perf_counter() - t < 1.5
+    assert result.status is Status.TIMEOUT and result.plan is None
+    assert result.statistics["stopped_in"] == "parsing"
+    assert result.domain_file == str(tmp_path / "domain.pddl")
+    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", "--time-limit", "0.3",
+                          str(problem)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == exitcodes.TIMEOUT, run.stderr
+    assert "time limit reached during parsing" in run.stderr
+    assert "Traceback" not in run.stderr
+
+
+def test_the_timer_never_interrupts_its_own_exit():
+    """The repeat can fire while a stopped block unwinds; on the way into the
+    block's __exit__ it must not raise, or the timer would outlive the block."""
+    class Frame:
+        def __init__(self, code):
+            self.f_code = code
+
+    with time_limit(30):
+        expire = signal.getsignal(signal.SIGALRM)
+        expire(signal.SIGALRM, Frame(time_limit.__exit__.__code__))  # no exception
+        with pytest.raises(OutOfTime):
+            expire(signal.SIGALRM, Frame(test_the_timer_never_interrupts_its_own_exit.__code__))
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
