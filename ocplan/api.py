@@ -177,16 +177,20 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     the plan: ``ocplan.search.postprocess``) unless ``eliminate=False``.
     """
     t0 = time.perf_counter()
-    from ocplan.timelimit import OutOfTime, time_limit as limited
+    from ocplan.timelimit import OutOfMemoryLimit, OutOfTime, time_limit as bounded
 
     def remaining() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
 
-    def stopped(stage: str, t1: float, warnings: tuple[str, ...] = ()) -> SolveResult:
+    def limited(seconds: float | None):  # the stages without budget checks of their own
+        return bounded(seconds, memory_limit_mb)
+
+    def stopped(stage: str, status: Status, t1: float, warnings: tuple[str, ...] = ()
+                ) -> SolveResult:
         t2 = time.perf_counter()
         statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
                       "search_s": 0.0, "total_s": round(t2 - t0, 6), "stopped_in": stage}
-        return SolveResult(Status.TIMEOUT, None, domain_file, problem_file, {}, statistics,
+        return SolveResult(status, None, domain_file, problem_file, {}, statistics,
                            True, warnings)
 
     domain_file, problem_file = files_of(domain, problem)
@@ -198,21 +202,26 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
             with limited(remaining()):  # a problem file of megabytes parses for seconds
                 dom, prob, _, _ = load(domain_file or domain, problem_file or problem)
         except OutOfTime:
-            return stopped("parsing", time.perf_counter())
+            return stopped("parsing", Status.TIMEOUT, time.perf_counter())
+        except OutOfMemoryLimit:
+            return stopped("parsing", Status.MEMOUT, time.perf_counter())
         t1 = time.perf_counter()
+        warnings = (*dom.warnings, *prob.warnings)
         try:
             with limited(remaining()):
                 # Structural symmetry (orbit search) pays off for optimal search only.
                 task = _ground(dom, prob, symmetric=optimal)
         except OutOfTime:
-            return stopped("instantiation", t1, (*dom.warnings, *prob.warnings))
+            return stopped("instantiation", Status.TIMEOUT, t1, warnings)
+        except OutOfMemoryLimit:
+            return stopped("instantiation", Status.MEMOUT, t1, warnings)
     from ocplan.search.policy import run_configuration
     t2 = time.perf_counter()
     counts = _CountsSoFar(progress)
     try:
         # The searches stop themselves at their budget checks; the timer is the
         # backstop when one heuristic call (or a tree compilation) outlasts the time left.
-        with limited(None if time_limit is None else remaining() + SEARCH_GRACE_S):
+        with bounded(None if time_limit is None else remaining() + SEARCH_GRACE_S):
             result = run_configuration(
                 task, search, heuristic, weight, optimal,
                 time_limit=None if time_limit is None else max(0.0, remaining()),
@@ -226,7 +235,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         try:  # past the limit, the plan as found is the answer
             with limited(remaining()):
                 plan = _postprocess(task, result)
-        except OutOfTime:
+        except (OutOfTime, OutOfMemoryLimit):
             pass
     t3 = time.perf_counter()
     statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
@@ -237,7 +246,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     if task.symmetry_info:
         statistics.update(task.symmetry_info)
     return SolveResult(result.status, plan, domain_file, problem_file, _config(result),
-                       statistics, task.unit_cost, (*dom.warnings, *prob.warnings))
+                       statistics, task.unit_cost, warnings)
 
 
 class _CountsSoFar:

@@ -122,8 +122,9 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
         out.write(format_plan(result.plan.steps, result.cost, result.unit_cost))
         out.flush()
     if not quiet and stats.get("stopped_in") in ("parsing", "instantiation"):
-        sys.stderr.write(f"; domain: {result.domain_file}\n; no plan: time limit reached during "
-                         f"{stats['stopped_in']}, after {stats['total_s']:.3f} s\n")
+        which = "memory" if result.status.value == "memout" else "time"
+        sys.stderr.write(f"; domain: {result.domain_file}\n; no plan: {which} limit reached "
+                         f"during {stats['stopped_in']}, after {stats['total_s']:.3f} s\n")
     elif not quiet:
         lines = [f"; domain: {result.domain_file}",
                  "; configuration: " + " + ".join(

@@ -1,12 +1,15 @@
-"""A wall-clock limit for work that has no budget checks of its own.
+"""Time and memory limits for work that has no budget checks of its own.
 
-The searches check their ``Budget`` as they go; instantiation and plan
-post-processing do not (a join or a neighbourhood graph can run for seconds
-between any two points where a check would fit).  ``time_limit(seconds)``
-bounds such a block with an interval timer: when it expires, ``OutOfTime`` is
-raised wherever the block is.  It needs SIGALRM and the main thread (where
-Python delivers signals); elsewhere (Windows, a worker thread) the block runs
-unbounded, as before.  The previous SIGALRM handler and timer are restored.
+The searches check their ``Budget`` as they go; parsing, instantiation and
+plan post-processing do not (a join or a neighbourhood graph can run for
+seconds between any two points where a check would fit).
+``time_limit(seconds, memory_mb)`` bounds such a block with an interval timer:
+when the time is up ``OutOfTime`` is raised wherever the block is, and when
+the process's peak resident memory exceeds ``memory_mb`` (read every
+``REPEAT_S``, as ``Budget`` reads it) ``OutOfMemoryLimit``.  It needs SIGALRM
+and the main thread (where Python delivers signals); elsewhere (Windows, a
+worker thread) the block runs unbounded, as before.  The previous SIGALRM
+handler and timer are restored.
 
 The timer repeats every ``REPEAT_S`` after it first expires: an exception
 raised where Python cannot pass it on (a ``__del__`` or a weakref callback run
@@ -17,41 +20,62 @@ after a test that had left Dask objects for the collector).
 """
 from __future__ import annotations
 
+import time
+
 
 class OutOfTime(Exception):
     """The time limit of a ``time_limit`` block expired inside it."""
+
+
+class OutOfMemoryLimit(Exception):
+    """The memory limit of a ``time_limit`` block was exceeded inside it."""
 
 
 REPEAT_S = 0.05
 
 
 class time_limit:
-    def __init__(self, seconds: float | None) -> None:
+    def __init__(self, seconds: float | None, memory_mb: float | None = None) -> None:
         self.seconds = seconds
+        self.memory_mb = memory_mb
         self._old = None
         self._active = False
 
     def __enter__(self) -> "time_limit":
-        if self.seconds is None:
+        if self.seconds is None and self.memory_mb is None:
             return self
         import signal
         import threading
 
         if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
             return self
-        if self.seconds <= 0:
+        if self.seconds is not None and self.seconds <= 0:
             raise OutOfTime()
+        memory_mb = self.memory_mb
+        if memory_mb is not None:
+            from ocplan.search.budget import peak_rss_mb
+
+            if peak_rss_mb() > memory_mb:
+                raise OutOfMemoryLimit()
+        deadline = None if self.seconds is None else time.perf_counter() + self.seconds
 
         def expire(signum, frame, exit_code=type(self).__exit__.__code__):
             # Not on the way into __exit__ itself: the repeat can fire while a
             # stopped block unwinds, and raising before __exit__'s first line
             # would leave the timer running after the block.
-            if self._active and frame.f_code is not exit_code:
-                raise OutOfTime()
+            if not self._active or frame.f_code is exit_code:
+                return
+            if deadline is not None and time.perf_counter() >= deadline - 0.005:
+                raise OutOfTime()  # (5 ms: the timer's clock is not perf_counter's)
+            if memory_mb is not None and peak_rss_mb() > memory_mb:
+                raise OutOfMemoryLimit()
 
         self._old = signal.signal(signal.SIGALRM, expire)
         self._active = True
-        signal.setitimer(signal.ITIMER_REAL, self.seconds, REPEAT_S)
+        # With a memory limit the timer ticks from the start, else it first
+        # fires at the deadline.
+        first = self.seconds if memory_mb is None else min(self.seconds or REPEAT_S, REPEAT_S)
+        signal.setitimer(signal.ITIMER_REAL, first, REPEAT_S)
         return self
 
     def __exit__(self, *exc) -> bool:

@@ -126,9 +126,40 @@ def test_the_timer_never_interrupts_its_own_exit():
         def __init__(self, code):
             self.f_code = code
 
-    with time_limit(30):
+    with time_limit(0.1):
         expire = signal.getsignal(signal.SIGALRM)
+        signal.setitimer(signal.ITIMER_REAL, 0)  # the handler is called by hand below
+        time.sleep(0.15)  # past the limit
         expire(signal.SIGALRM, Frame(time_limit.__exit__.__code__))  # no exception
         with pytest.raises(OutOfTime):
             expire(signal.SIGALRM, Frame(test_the_timer_never_interrupts_its_own_exit.__code__))
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_instantiation_stops_at_the_memory_limit():
+    """--memory-limit holds in instantiation as in the search: MEMOUT (exit 21),
+    stopped where it was, long before the grounding would end."""
+    from ocplan.search.budget import peak_rss_mb
+
+    domain = parse_domain(DOMAIN)
+    problem = parse_problem(big_problem(), "p", domain)
+    limit = peak_rss_mb() + 60
+    t = time.perf_counter()
+    result = solve(problem, domain, memory_limit_mb=limit)
+    assert time.perf_counter() - t < 20
+    assert result.status is Status.MEMOUT and result.plan is None
+    assert result.statistics["stopped_in"] == "instantiation"
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    assert peak_rss_mb() < limit + 100  # stopped within a few ticks of the limit
+
+
+def test_a_memory_limit_already_exceeded_stops_at_once():
+    from ocplan.search.budget import peak_rss_mb
+    from ocplan.timelimit import OutOfMemoryLimit
+
+    with pytest.raises(OutOfMemoryLimit):
+        with time_limit(None, peak_rss_mb() / 2):
+            pass
+    with time_limit(None, peak_rss_mb() + 1000):  # room left: the block runs
+        x = sum(range(1000))
+    assert x == 499500 and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
