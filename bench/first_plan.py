@@ -9,6 +9,7 @@ seconds, expansions, plan cost on the real costs), so that several runs
 append to one file, and ``--summary FILE`` compares their labels against the
 first one (same-problem ratios of expansions and times, coverage).
 ``--restarts N`` tries random restarts on the costed tasks (``restarting_lama``).
+A label run more than once on a problem counts with its fastest run.
 
     python bench/first_plan.py --label A --out runs.tsv ../shared/benchmarks/sat/*/p0?.pddl
     python bench/first_plan.py --label N --set ocplan.search.lazy:NOVELTY=False \\
@@ -107,7 +108,10 @@ def summary(path: str) -> None:
     for line in open(path):
         p = line.rstrip("\n").split("\t")
         if len(p) == 6:
-            rows[p[0]][p[1]] = (p[2], float(p[3]), int(p[4]), None if p[5] == "None" else int(p[5]))
+            row = (p[2], float(p[3]), int(p[4]), None if p[5] == "None" else int(p[5]))
+            known = rows[p[0]].get(p[1])
+            if known is None or row[1] < known[1]:  # repeated runs: the fastest counts
+                rows[p[0]][p[1]] = row
     labels = list(rows)
     base = labels[0]
     print(f"| label | problems | solved | both solved with {base} | expansions / {base} "

@@ -71,9 +71,12 @@ class NaiveSuccessors:
 # The tree saves a little per call over the operator index but costs a lot
 # to compile, so it pays off only after thousands of calls.  The index answers
 # until the time spent in it reaches INDEX_SECONDS_PER_LITERAL per tree
-# literal, about half the tree's compilation time (ski rental; half, because
-# searches that get that far tend to go on).
-INDEX_SECONDS_PER_LITERAL = 4e-6
+# literal, about the tree's compilation time (ski rental).  Measured on the
+# Xeon (36 IPC and sat tasks, bench/results/tree-rent.md): compilation 4.5-56
+# us per literal, median 14; the tree answers in 0.1-0.65 of the index's time
+# (parking: 1.1).  The earlier 4 us compiled tetris p02's tree (2 s) after
+# 0.4 s in the index, which the tree would have saved back after 100,000 states.
+INDEX_SECONDS_PER_LITERAL = 12e-6
 
 
 class SuccessorGenerator:

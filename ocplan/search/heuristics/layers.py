@@ -25,8 +25,9 @@ from ocplan.search.rent import rent_or_buy
 from ocplan.task.strips import GroundTask, bits
 
 # Estimated seconds to compile the relaxed-step tree, per precondition literal
-# (it varies with the task by a factor of about 4 either way).
-TREE_BUILD_SECONDS_PER_LITERAL = 4e-6
+# (on the Xeon 1.6-19 us over 36 IPC and sat tasks, median 8:
+# bench/results/tree-rent.md).
+TREE_BUILD_SECONDS_PER_LITERAL = 8e-6
 # The pending lists run until they have cost this many times the tree's
 # estimated compilation: the tree saves only part of their time per state, so
 # it pays off only if enough states follow.
