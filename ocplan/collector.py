@@ -3,10 +3,10 @@
 Parsing and instantiation allocate hundreds of thousands of small containers
 (tokens, AST nodes, operators) that all stay alive; the collector scans them
 again and again as they accumulate and frees nothing.  Paused, parsing and
-instantiating nomystery-sat11 p03 (a 500 KB problem) takes 16 % less CPU time,
-tidybot and parking 7-8 % less.  The few reference cycles made meanwhile are collected after the
-block, as usual, so memory stays bounded.  Nested blocks and a collector the
-caller had disabled are left as they were.
+instantiating nomystery-sat11 p03 (a 500 KB problem) takes 16 % less CPU
+time, tidybot and parking 7-8 % less.  The few reference cycles made meanwhile
+are collected after the block, as usual, so memory stays bounded.  Nested
+blocks and a collector the caller had disabled are left as they were.
 """
 from __future__ import annotations
 
