@@ -197,11 +197,12 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     # The collector stays paused until each timer is stopped: collecting what an
     # interrupted stage left takes long enough for the timer's repeat to fire
     # on the way out of its block (ocplan.timelimit).
-    with collector_paused():
+    with collector_paused() as paused:
         try:
             with limited(remaining()):  # a problem file of megabytes parses for seconds
                 dom, prob, _, _ = load(domain_file or domain, problem_file or problem)
-        except OutOfTime:
+        except OutOfTime as e:
+            _keep_if_ending(e, paused)
             return stopped("parsing", Status.TIMEOUT, time.perf_counter())
         except OutOfMemoryLimit:
             return stopped("parsing", Status.MEMOUT, time.perf_counter())
@@ -211,7 +212,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
             with limited(remaining()):
                 # Structural symmetry (orbit search) pays off for optimal search only.
                 task = _ground(dom, prob, symmetric=optimal)
-        except OutOfTime:
+        except OutOfTime as e:
+            _keep_if_ending(e, paused)
             return stopped("instantiation", Status.TIMEOUT, t1, warnings)
         except OutOfMemoryLimit:
             return stopped("instantiation", Status.MEMOUT, t1, warnings)
@@ -247,6 +249,22 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         statistics.update(task.symmetry_info)
     return SolveResult(result.status, plan, domain_file, problem_file, _config(result),
                        statistics, task.unit_cost, warnings)
+
+
+#: True in ``ocplan``'s own process (``ocplan.entry``), which ends right after
+#: the answer: then a stage stopped at its time limit is not freed (its
+#: exception's traceback holds the stage's frames and their partial data, a
+#: gigabyte for a big grounding: seconds to free, and as long again for the
+#: garbage collector to scan if kept), and the collector stays paused.
+#: A library caller's process goes on, so it gets both back at once.
+KEEP_STOPPED_STAGE = False
+_STOPPED_STAGE: list = [None]
+
+
+def _keep_if_ending(stopped_by: BaseException, paused: collector_paused) -> None:
+    if KEEP_STOPPED_STAGE:
+        _STOPPED_STAGE[0] = stopped_by
+        paused.hold()
 
 
 class _CountsSoFar:

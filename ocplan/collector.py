@@ -14,7 +14,8 @@ import gc
 
 
 class collector_paused:
-    """``with collector_paused(): ...``: no cyclic garbage collection inside."""
+    """``with collector_paused(): ...``: no cyclic garbage collection inside;
+    ``hold()`` inside: none after it either (a process about to end)."""
 
     __slots__ = ("_was_enabled",)
 
@@ -22,6 +23,9 @@ class collector_paused:
         self._was_enabled = gc.isenabled()
         gc.disable()
         return self
+
+    def hold(self) -> None:
+        self._was_enabled = False
 
     def __exit__(self, *exc) -> None:
         if self._was_enabled:

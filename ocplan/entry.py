@@ -112,7 +112,23 @@ def main(argv: list[str] | None = None) -> None:
         return
     from ocplan.solve_command import guarded, run_solve
 
-    sys.exit(guarded(lambda: run_solve(**params)))
+    if argv is None:
+        import ocplan.api
+
+        ocplan.api.KEEP_STOPPED_STAGE = True  # this process ends with the answer
+    code = guarded(lambda: run_solve(**params))
+    if argv is None:
+        # All is written: end without the interpreter's finalization, which
+        # frees every object one by one (seconds after a big task, or after
+        # an instantiation stopped at its limit: ocplan.api keeps that stage's
+        # data rather than free it before answering).
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed pipe: nothing more to say
+                pass
+        os._exit(code)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

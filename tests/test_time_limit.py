@@ -163,3 +163,22 @@ def test_a_memory_limit_already_exceeded_stops_at_once():
     with time_limit(None, peak_rss_mb() + 1000):  # room left: the block runs
         x = sum(range(1000))
     assert x == 499500 and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_the_command_ends_soon_after_a_stopped_instantiation(tmp_path):
+    """Within the limit's allowance (T + 0.5 s): ocplan's own process does not
+    free the stopped grounding (about 400 MB after 3 s: 0.9 s to free) before
+    it exits."""
+    import json
+    import subprocess
+    import sys
+
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(big_problem())
+    t = time.perf_counter()
+    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", "--time-limit", "3", "--json",
+                          str(tmp_path / "p.pddl")], capture_output=True, text=True, timeout=60)
+    wall = time.perf_counter() - t
+    stats = json.loads(run.stdout.strip().splitlines()[-1])["statistics"]
+    assert run.returncode == 20 and stats["stopped_in"] == "instantiation"
+    assert wall < 3.5, wall
