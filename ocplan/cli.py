@@ -135,8 +135,10 @@ def generate_stacking(blocks: int, seed: int, encoding: str, orientations: str |
                    "blind first where LM-cut is costly).")
 @click.option("--weight", "-w", type=float, default=None,
               help="Weight of h for astar/wastar (weighted A* when > 1; wastar's default is 5).")
-@click.option("--time-limit", type=click.FloatRange(min=0), default=None, help="Seconds.")
-@click.option("--memory-limit", type=click.FloatRange(min=1), default=None, help="MiB.")
+@click.option("--time-limit", type=click.FloatRange(min=0), default=None,
+              help="Seconds, parsing to post-processing (exit 20 when reached).")
+@click.option("--memory-limit", type=click.FloatRange(min=1), default=None,
+              help="MiB of peak resident memory, in every stage (exit 21 when reached).")
 @click.option("--plan-file", "-o", type=click.Path(dir_okay=False),
               help="Also write the plan to this file (with a header naming its domain and problem).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
