@@ -151,7 +151,8 @@ def _unit_costs_without_metric(domain: ast.Domain, problem: ast.Problem) -> ast.
 def instantiate(domain: PathLike | ast.Domain | None, problem: PathLike | ast.Problem):
     """Parse if needed and instantiate: returns the ground task."""
     dom, prob, _, _ = load(domain, problem)
-    return _ground(dom, prob, symmetric=False)
+    with collector_paused():
+        return _ground(dom, prob, symmetric=False)
 
 
 def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None = None, *,
@@ -303,12 +304,10 @@ def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool):
     if symmetric:
         from ocplan.search.symmetry import symmetric_instantiate
 
-        with collector_paused():
-            return symmetric_instantiate(lifted, prob)
+        return symmetric_instantiate(lifted, prob)
     from ocplan.task.instantiate import instantiate as _instantiate
 
-    with collector_paused():
-        return _instantiate(lifted, prob)
+    return _instantiate(lifted, prob)
 
 
 def _postprocess(task, result: SearchResult) -> Plan | None:

@@ -266,7 +266,7 @@ def checked_mutexes(task):
     from ocplan.search.heuristics.landmarks import interference_tables
 
     graph = LandmarkGraph(task)
-    mutex = interference_tables(graph.view, graph.achievers)[3]
+    mutex = interference_tables(graph.view, graph.achievers)[2]
     for s in lifted_reachable(task, graph):
         for f in bits(s):
             assert not mutex[f] & s, (s, f)

@@ -184,12 +184,10 @@ class LandmarkGraph:
         initially (satisfied at once), are left out."""
         n = view.n_facts
         init = view.init
-        _, killers, shared_adds, mutex = interference_tables(view, self.achievers)
+        killers, shared_adds, mutex = interference_tables(view, self.achievers)
         gn_parents = [0] * n
-        gn_children: list[list[int]] = [[] for _ in range(n)]
         for a, b in gn:
             gn_parents[b] |= 1 << a
-            gn_children[a].append(b)
         ancestors: dict[int, int] = {}
 
         def ancestors_of(f: int) -> int:
@@ -217,7 +215,7 @@ class LandmarkGraph:
                 cands = lm & ~bb
             else:
                 cands = 0
-                for c in gn_children[b]:
+                for c in bits(self.gn_children[b]):
                     for p in bits(parents[c] & ~bb):
                         cands |= (1 << p) | ancestors_of(p)
                 cands &= lm & ~bb
@@ -338,13 +336,12 @@ class LandmarkGraph:
 
 
 def interference_tables(view: GroundTask, achievers: list[list[int]]):
-    """Per fact f, as fact masks: ``kills[f]``, the facts every achiever of f
-    deletes without adding them; ``killers[f]``, the facts whose every
-    achiever deletes f; ``shared_adds[f]``, the other facts every achiever of
-    f adds; ``mutex[f]``, the facts proved never true together with f: not
-    both true initially, and each one's achievers all delete the other (by
-    induction, no step makes both true).  A fact without achievers kills
-    nothing."""
+    """Per fact f, as fact masks: ``killers[f]``, the facts whose every
+    achiever deletes f (without adding it); ``shared_adds[f]``, the other
+    facts every achiever of f adds; ``mutex[f]``, the facts proved never true
+    together with f: not both true initially, and each one's achievers all
+    delete the other (by induction, no step makes both true).  A fact without
+    achievers deletes nothing."""
     n = view.n_facts
     adds, dels = view.add_mask, view.del_mask
     kills = [0] * n
@@ -362,7 +359,7 @@ def interference_tables(view: GroundTask, achievers: list[list[int]]):
             killers[b] |= 1 << f
     init = view.init
     mutex = [killers[f] & kills[f] & (~init if init >> f & 1 else -1) for f in range(n)]
-    return kills, killers, shared_adds, mutex
+    return killers, shared_adds, mutex
 
 
 def landmark_graph(task: GroundTask) -> LandmarkGraph:
@@ -506,7 +503,8 @@ class LandmarkCountHeuristic(Heuristic):
             def preferred(state, acc):
                 return []
         if progression == "future":
-            transition, root = self._future_progression(task, graph, preferred, no_achiever)
+            transition, root = self._future_progression(task, graph, preferred, no_achiever,
+                                                        gn_parent_mask)
 
         if lift is not None:
             def transition(parent_id, op, state, state_id, inner=transition, lift=lift):
@@ -523,7 +521,7 @@ class LandmarkCountHeuristic(Heuristic):
         self.preferred_function = lifted(lmcount_preferred, lift)
 
     def _future_progression(self, task: GroundTask, graph: LandmarkGraph, preferred,
-                            no_achiever: int):
+                            no_achiever: int, tails: int):
         """``transition`` and ``root`` of the "future" progression, as in Fast
         Downward since 2023: per node the landmarks *past* (true at some point
         of its path) and *future* (still to be achieved, maybe again).  A
@@ -537,10 +535,8 @@ class LandmarkCountHeuristic(Heuristic):
         gm, gneg = task.goal_mask, task.goal_neg_mask
         gn_children = graph.gn_children
         rparents = graph.reasonable_parents
-        tails = heads = 0  # landmarks with greedy-necessary children; with reasonable parents
+        heads = 0  # landmarks with reasonable parents (``tails``: with greedy-necessary children)
         for f in graph.landmarks:
-            if gn_children[f]:
-                tails |= 1 << f
             if rparents[f]:
                 heads |= 1 << f
         goal_lms = gm & lm
