@@ -150,6 +150,7 @@ def _alternation(task, h, budget, preferred, successors) -> SearchResult:
     result = lazy_alternation_search(task, heuristics, budget, preferred, successors=successors)
     result.stats.extra.update(heuristics=",".join(x.name for x in heuristics),
                               landmarks=len(graph.landmarks),
+                              disjunctive_landmarks=len(graph.disjunctive),
                               landmark_orderings=len(graph.natural) + len(graph.greedy_necessary),
                               reasonable_orders=len(graph.reasonable),
                               landmark_seconds=graph.seconds,

@@ -20,7 +20,7 @@ from ocplan.search.budget import Budget
 from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic, LandmarkGraph
 from ocplan.search.heuristics.relaxation import HFFHeuristic
 from ocplan.search.successors import SuccessorGenerator
-from ocplan.task.strips import bits
+from ocplan.task.strips import GroundTask, Operator, bits
 from ocplan.validate.symbolic import validate_symbolic
 
 SMALL_IPC = ["gripper/p01", "blocks/p01", "miconic/p01", "miconic/p02"]
@@ -111,6 +111,91 @@ def test_landmarks_and_orderings_of_random_tasks_hold_on_every_path(task):
     assert graph.complete
     assert set(task.goal) <= set(graph.landmarks)
     check_graph(task, graph)
+
+
+def planted_disjunction_task(seed: int) -> GroundTask:
+    """A random task whose goal fact's achievers each need one of a few
+    ``q`` facts (other random operators move the ``q`` and ``p`` facts
+    about): a disjunctive landmark, unless the search for landmarks finds a
+    simple one in its place."""
+    rng = random.Random(seed)
+    n_p, n_q = 5, 4
+    facts = tuple(("p", str(i)) for i in range(n_p)) + tuple(("q", str(i)) for i in range(n_q))
+    q = list(range(n_p, n_p + n_q))
+    goal_fact = 0
+    ops = []
+    for i, qf in enumerate(rng.sample(q, rng.randint(2, 3))):
+        extra = rng.sample(range(1, n_p), rng.randint(0, 1))
+        ops.append(Operator(f"finish{i}", (), tuple(sorted([qf] + extra)), (), (goal_fact,),
+                            (), 1))
+    for i in range(10):
+        pre = sorted(rng.sample(range(1, n_p + n_q), rng.randint(0, 2)))
+        add = sorted(rng.sample(range(1, n_p + n_q), rng.randint(1, 2)))
+        dele = sorted(f for f in rng.sample(range(1, n_p + n_q), rng.randint(0, 2))
+                      if f not in add)
+        ops.append(Operator(f"move{i}", (), tuple(pre), (), tuple(add), tuple(dele), 1))
+    init = (1 << rng.randrange(1, n_p)) | (1 << rng.choice(q))
+    return GroundTask(facts=facts, operators=tuple(ops), init=init, goal=(goal_fact,),
+                      name=f"planted{seed}")
+
+
+def planted_with_disjunctions(n: int) -> list:
+    out, seed = [], 0
+    while len(out) < n:
+        task = planted_disjunction_task(seed)
+        seed += 1
+        if solve_task(task, "bfs").solved and LandmarkGraph(task).disjunctive:
+            out.append(task)
+    return out
+
+
+@pytest.mark.parametrize("task", planted_with_disjunctions(25), ids=lambda t: t.name)
+def test_disjunctive_landmarks_of_random_tasks_hold_on_every_path(task):
+    graph = LandmarkGraph(task)
+    simple = graph.mask & ((1 << graph.view.n_facts) - 1)
+    for i, d in graph.disjunctive.items():
+        assert graph.mask >> i & 1 and i >= graph.view.n_facts
+        assert 2 <= d.bit_count() <= 4
+        assert not d & graph.view.init  # not true at once
+        assert not d & simple  # no fact that is a landmark on its own
+        assert len({graph.view.facts[f][0] for f in bits(d)}) == 1  # one predicate
+        assert graph.parents[0] >> i & 1 or any(a == i for a, _ in graph.greedy_necessary)
+    check_graph(task, graph)  # the disjunctions' bits by graph.lift
+
+
+def test_disjunctive_landmark_makes_a_dropped_object_needed_again():
+    """An object must end at one of two places (finish needs it at either):
+    its holding is greedy-necessarily ordered before the disjunction, so
+    picking it up and putting it down elsewhere gains nothing, where without
+    disjunctive landmarks holding would count as done for good."""
+    facts = (("at", "o", "l1"), ("at", "o", "l2"), ("at", "o", "l3"), ("holding", "o"),
+             ("done", "o"))
+    at1, at2, at3, holding, done = range(5)
+    ops = [Operator("pick", (f"l{i + 1}",), (at,), (), (holding,), (at,), 1)
+           for i, at in enumerate((at1, at2, at3))]
+    ops += [Operator("drop", (f"l{i + 1}",), (holding,), (), (at,), (holding,), 1)
+            for i, at in enumerate((at1, at2, at3))]
+    ops += [Operator("finish", (f"l{i + 2}",), (at,), (), (done,), (), 1)
+            for i, at in enumerate((at2, at3))]
+    task = GroundTask(facts=facts, operators=tuple(ops), init=1 << at1, goal=(done,),
+                      name="two-places")
+    graph = LandmarkGraph(task)
+    assert list(graph.disjunctive.values()) == [(1 << at2) | (1 << at3)]
+    (d,) = graph.disjunctive
+    assert (holding, d) in graph.greedy_necessary and (d, done) in graph.greedy_necessary
+    h = LandmarkCountHeuristic(task, progression="future")
+    h0, _ = h.root_function(task.init, 0)
+    assert h0 == 3  # holding, the disjunction, done
+    picked = task.apply(task.init, 0)
+    assert h.transition_function(0, 0, picked, 1)[0] == 2
+    back = task.apply(picked, 3)  # dropped where it was
+    assert h.transition_function(1, 3, back, 2)[0] == 3  # holding needed again
+    there = task.apply(picked, 4)  # dropped at l2
+    assert h.transition_function(1, 4, there, 3)[0] == 1  # only done is left
+    check_graph(task, graph)
+    without = LandmarkGraph(task, disjunctive=False)
+    assert not without.disjunctive
+    assert without.mask == (1 << at1) | (1 << holding) | (1 << done)
 
 
 @pytest.mark.parametrize("name", SMALL_IPC)
@@ -267,7 +352,9 @@ def checked_mutexes(task):
 
     graph = LandmarkGraph(task)
     mutex = interference_tables(graph.view, graph.achievers)[2]
+    view_facts = (1 << graph.view.n_facts) - 1  # without disjunctive landmarks' bits
     for s in lifted_reachable(task, graph):
+        s &= view_facts
         for f in bits(s):
             assert not mutex[f] & s, (s, f)
     return mutex
@@ -333,18 +420,20 @@ def test_future_progression_tracks_past_and_future_landmarks(ipc_dir, name):
     h = LandmarkCountHeuristic(task, progression="future")
     graph = h.graph
     lm = graph.mask
+    holds = graph.lift or (lambda s: s)  # with the bits of disjunctive landmarks
     for seed in range(10):
         walk = walk_states(task, h, seed)
         previous_past = 0
         for (ps, (ppast, pfut, _), _), (s, (past, fut, _), value) in zip(walk, walk[1:]):
-            assert past == ppast | (s & lm)  # past only grows, by what is true
+            ls, lps = holds(s), holds(ps)
+            assert past == ppast | (ls & lm)  # past only grows, by what is true
             assert lm & ~past & ~fut == 0  # never reached: still future
             for f in bits(fut & ~pfut):  # future again only by a rule
-                assert (task.goal_mask >> f & 1 and not s >> f & 1) or \
-                    (not s >> f & 1 and graph.gn_children[f] & ~past) or \
+                assert (task.goal_mask >> f & 1 and not ls >> f & 1) or \
+                    (not ls >> f & 1 and graph.gn_children[f] & ~past) or \
                     graph.reasonable_parents[f] & ~past
             for f in bits(pfut & ~fut):  # done only when this step made it true
-                assert s >> f & 1 and not ps >> f & 1
+                assert ls >> f & 1 and not lps >> f & 1
             assert value == fut.bit_count() + (s & task.goal_neg_mask).bit_count()
             previous_past = past
         assert previous_past & ~lm == 0

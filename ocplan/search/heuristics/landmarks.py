@@ -10,13 +10,16 @@ where every real plan is a relaxed plan, so they are landmarks of the task:
   (``L(p) = {p}`` for facts of the initial state), computed with fact
   bitmasks; every fact of ``L(g)`` for a goal ``g`` is a landmark, and
   ``q in L(p)`` is a *natural* ordering (q is true strictly before p first is).
-* **Backchaining** (Richter, Helmert and Westphal 2008, without disjunctive
-  landmarks): for a landmark ``l`` not true initially, the relaxed
-  exploration from the initial state without the achievers of ``l`` gives its
-  *first achievers* (achievers applicable before ``l`` is ever true); a
-  precondition shared by all of them holds in the state right before ``l``
-  first becomes true: a landmark, *greedy-necessarily* ordered before ``l``.
-  New landmarks are backchained from in turn.
+* **Backchaining** (Richter, Helmert and Westphal 2008): for a landmark
+  ``l`` not true initially, the relaxed exploration from the initial state
+  without the achievers of ``l`` gives its *first achievers* (achievers
+  applicable before ``l`` is ever true); a precondition shared by all of them
+  holds in the state right before ``l`` first becomes true: a landmark,
+  *greedy-necessarily* ordered before ``l``.  So is a *disjunctive landmark*,
+  a set of 2-4 facts of one predicate such that every first achiever needs
+  one of them (tidybot: the object at one of its goal places, which orders
+  holding it before; without it lmcount counts an object picked up and put
+  down anywhere as progress).  New landmarks are backchained from in turn.
 * **Reasonable orders** ``a ->r b`` (Hoffmann, Porteous and Sebastia 2004,
   approximated as in LAMA; ``LandmarkGraph._reasonable_orders``): achieving
   a would destroy b, which is needed later, so a should come first.  They
@@ -27,7 +30,9 @@ what was found; the h^m=1 labels are sound only at their fix point, so when
 they hit their cap they are dropped whole.
 
 Landmarks are fact ids, so the landmark sets (accepted, parents, children) are
-fact bitmasks like states: ``acc & state``, ``mask.bit_count()``.
+fact bitmasks like states: ``acc & state``, ``mask.bit_count()``.  A
+disjunctive landmark gets the id after the view's facts (``n + i``), and the
+graph's ``lift`` sets its bit in a state where one of its facts holds.
 
 The heuristic (``LandmarkCountHeuristic``, "lmcount") is path-dependent, as
 LAMA's.  By default (progression "future", as Fast Downward's since 2023)
@@ -59,21 +64,28 @@ GENERATION_SECONDS = 10.0
 #: LandmarkCountHeuristic): with "future" the lama search's first plans on the
 #: sat set need 5 % fewer expansions (bench/results/first-plan-switches.md).
 DEFAULT_PROGRESSION = "future"
+#: The largest disjunctive landmark kept (facts), as Fast Downward's 4; below
+#: 2 none are made.
+DISJUNCTIVE_MAX_SIZE = 4
 
 
 class LandmarkGraph:
     """Fact landmarks and orderings of a task (see the module).
 
-    ``landmarks``: ascending fact ids; ``mask``: their bitmask.  Per fact,
-    ``parents[f]`` is the mask of landmarks ordered before ``f`` (natural and
-    greedy-necessary), ``gn_children[f]`` the mask of landmarks ``f`` is
+    ``landmarks``: ascending landmark ids (the view's fact ids, then those
+    of ``disjunctive``: id -> the mask of its facts); ``mask``: their
+    bitmask; ``lift``: task state -> the graph's state (view facts and the
+    disjunctive landmarks' bits), or None when that is the task state.  Per
+    id, ``parents[f]`` is the mask of landmarks ordered before ``f`` (natural
+    and greedy-necessary), ``gn_children[f]`` the mask of landmarks ``f`` is
     greedy-necessarily ordered before.  ``natural`` and ``greedy_necessary``
     list the orderings as (before, after) pairs.  ``achievers[f]`` are the
-    view's operators adding ``f``."""
+    view's operators adding ``f`` (one of its facts, for a disjunction)."""
 
     def __init__(self, task: GroundTask, seconds: float = GENERATION_SECONDS,
                  use_hm1: bool = True, use_backchaining: bool = True,
-                 negation: bool = True, reasonable: bool = True) -> None:
+                 negation: bool = True, reasonable: bool = True,
+                 disjunctive: bool = True) -> None:
         start = time.perf_counter()
         deadline = start + seconds
         self.lift = None
@@ -124,35 +136,13 @@ class LandmarkGraph:
                     parents[p] |= before
                     for q in bits(before):
                         natural.add((q, p))
+        self.disjunctive: dict[int, int] = {}
         if use_backchaining:
-            queue = [f for f in bits(lm) if not init >> f & 1]
-            done = set()
-            while queue:
-                if time.perf_counter() > deadline:
-                    self.complete = False
-                    break
-                l = queue.pop()
-                if l in done:
-                    continue
-                done.add(l)
-                reached = self._reach_without(n, init_facts, l)
-                shared = -1
-                for o in achievers[l]:
-                    if all(reached[q] for q in pre[o]):
-                        m = 0
-                        for q in pre[o]:
-                            m |= 1 << q
-                        shared &= m
-                if shared == -1:  # no first achiever: l is unreachable
-                    continue
-                for p in bits(shared):
-                    gn.add((p, l))
-                    parents[l] |= 1 << p
-                    gn_children[p] |= 1 << l
-                    if not lm >> p & 1:
-                        lm |= 1 << p
-                        if not init >> p & 1:
-                            queue.append(p)
+            lm = self._backchain(n, init, init_facts, lm, parents, gn_children, gn,
+                                 disjunctive and DISJUNCTIVE_MAX_SIZE >= 2, deadline)
+        self.n_ids = len(parents)
+        if self.disjunctive:
+            self.lift = _with_disjunctions(self.lift, self.disjunctive)
         self.mask = lm
         self.landmarks = bits(lm)
         self.parents = parents
@@ -161,10 +151,89 @@ class LandmarkGraph:
         self.greedy_necessary = sorted(gn)
         self.reasonable = (self._reasonable_orders(view, lm, parents, gn, goals)
                            if reasonable else [])
-        self.reasonable_parents = [0] * n
+        self.reasonable_parents = [0] * self.n_ids
         for a, b in self.reasonable:
             self.reasonable_parents[b] |= 1 << a
         self.seconds = time.perf_counter() - start
+
+    def _backchain(self, n: int, init: int, init_facts: list[int], lm: int,
+                   parents: list[int], gn_children: list[int], gn: set[tuple[int, int]],
+                   with_disjunctions: bool, deadline: float) -> int:
+        """Backchaining from every landmark not true initially (see the
+        module); fills ``parents``, ``gn_children``, ``gn`` and
+        ``self.disjunctive`` (their ids are appended to the tables and to
+        ``self.achievers``) and returns the landmark mask."""
+        pre, achievers = self._pre, self.achievers
+        disjunctive = self.disjunctive
+        predicate = self._predicates() if with_disjunctions else None
+        by_facts: dict[int, int] = {}  # disjunction mask -> landmark id
+        claimed = 0  # facts of some disjunctive landmark
+        queue = [f for f in bits(lm) if not init >> f & 1]
+        done = set()
+        while queue:
+            if time.perf_counter() > deadline:
+                self.complete = False
+                break
+            l = queue.pop()
+            if l in done:
+                continue
+            done.add(l)
+            reached = self._reach_without(n, init_facts, l)
+            first = [o for o in achievers[l] if all(reached[q] for q in pre[o])]
+            if not first:  # no first achiever: l is unreachable
+                continue
+            shared = -1
+            for o in first:
+                m = 0
+                for q in pre[o]:
+                    m |= 1 << q
+                shared &= m
+            for p in bits(shared):
+                gn.add((p, l))
+                parents[l] |= 1 << p
+                gn_children[p] |= 1 << l
+                if not lm >> p & 1:
+                    lm |= 1 << p
+                    if not init >> p & 1:
+                        queue.append(p)
+            for d in (_disjunctions(first, pre, predicate) if predicate else ()):
+                if d & (init | lm):  # true at once, or implied by a simple landmark
+                    continue
+                i = by_facts.get(d)
+                if i is None:
+                    if d & claimed:  # overlaps a disjunctive landmark already found
+                        continue
+                    i = by_facts[d] = len(parents)
+                    disjunctive[i] = d
+                    claimed |= d
+                    achievers.append(sorted({o for f in bits(d) for o in achievers[f]}))
+                    parents.append(0)
+                    gn_children.append(0)
+                    lm |= 1 << i
+                    queue.append(i)
+                gn.add((i, l))
+                parents[l] |= 1 << i
+                gn_children[i] |= 1 << l
+        # A disjunction holding a fact later found to be a landmark on its own
+        # says less than that fact: it goes, with its orderings.
+        dropped = 0
+        for i, d in list(disjunctive.items()):
+            if d & lm:
+                dropped |= 1 << i
+                del disjunctive[i]
+        if dropped:
+            lm &= ~dropped
+            gn.difference_update({(a, b) for a, b in gn if dropped >> a & 1 or dropped >> b & 1})
+            for f in range(len(parents)):
+                parents[f] &= ~dropped
+                gn_children[f] &= ~dropped
+        return lm
+
+    def _predicates(self) -> list:
+        """Per fact of the view the name of its predicate, the class its
+        disjunctive landmarks are drawn from (None for complements of negated
+        facts, as Fast Downward leaves out negated atoms)."""
+        return [None if f[0] == "not" else f[0] for f in self.view.facts]
 
     def _reasonable_orders(self, view: GroundTask, lm: int, parents: list[int],
                            gn: set[tuple[int, int]], goals: list[int]) -> list[tuple[int, int]]:
@@ -185,7 +254,7 @@ class LandmarkGraph:
         n = view.n_facts
         init = view.init
         killers, shared_adds, mutex = interference_tables(view, self.achievers)
-        gn_parents = [0] * n
+        gn_parents = [0] * len(parents)
         for a, b in gn:
             gn_parents[b] |= 1 << a
         ancestors: dict[int, int] = {}
@@ -208,6 +277,7 @@ class LandmarkGraph:
         goal_mask = 0
         for g in goals:
             goal_mask |= 1 << g
+        lm &= (1 << n) - 1  # disjunctive landmarks take no reasonable orders
         orders = []
         for b in bits(lm):
             bb = 1 << b
@@ -335,6 +405,47 @@ class LandmarkGraph:
         return reached
 
 
+def _disjunctions(first: list[int], pre, predicate) -> list[int]:
+    """Disjunctive landmarks before a landmark whose first achievers are
+    ``first`` (Richter, Helmert and Westphal 2008): per predicate, the
+    preconditions of that predicate when every first achiever has one, so one
+    of them holds right before the landmark first does.  Only sets of 2 to
+    ``DISJUNCTIVE_MAX_SIZE`` facts (fact masks)."""
+    masks: dict = {}
+    counts: dict = {}
+    for o in first:
+        here = set()
+        for q in pre[o]:
+            key = predicate[q]
+            if key is not None:
+                masks[key] = masks.get(key, 0) | 1 << q
+                here.add(key)
+        for key in here:
+            counts[key] = counts.get(key, 0) + 1
+    return [m for key, m in masks.items()
+            if counts[key] == len(first) and 2 <= m.bit_count() <= DISJUNCTIVE_MAX_SIZE]
+
+
+def _with_disjunctions(lift, disjunctive: dict[int, int]):
+    """``lift`` (task state -> view state, or None) followed by setting the
+    bit of every disjunctive landmark one of whose facts holds."""
+    pairs = tuple((1 << i, d) for i, d in disjunctive.items())
+
+    def extend(state, pairs=pairs):
+        for bit, d in pairs:
+            if state & d:
+                state |= bit
+        return state
+
+    if lift is None:
+        return extend
+
+    def lift_and_extend(state, lift=lift, extend=extend):
+        return extend(lift(state))
+
+    return lift_and_extend
+
+
 def interference_tables(view: GroundTask, achievers: list[list[int]]):
     """Per fact f, as fact masks: ``killers[f]``, the facts whose every
     achiever deletes f (without adding it); ``shared_adds[f]``, the other
@@ -416,7 +527,7 @@ class LandmarkCountHeuristic(Heuristic):
         # Achievers in the task's operator ids (ADL: the owners of effect
         # operators; axioms achieve nothing a search applies).
         owner = graph.owner
-        task_achievers: list[tuple[int, ...]] = [()] * task.n_facts
+        task_achievers: list[tuple[int, ...]] = [()] * graph.n_ids
         for f in graph.landmarks:
             achs = graph.achievers[f]
             if owner is not None:
