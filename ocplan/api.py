@@ -205,7 +205,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         except OutOfTime as e:
             _keep_if_ending(e, paused)
             return stopped("parsing", Status.TIMEOUT, time.perf_counter())
-        except OutOfMemoryLimit:
+        except (OutOfMemoryLimit, MemoryError):  # ours, or the process's (ulimit -v)
             return stopped("parsing", Status.MEMOUT, time.perf_counter())
         t1 = time.perf_counter()
         warnings = (*dom.warnings, *prob.warnings)
@@ -216,7 +216,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         except OutOfTime as e:
             _keep_if_ending(e, paused)
             return stopped("instantiation", Status.TIMEOUT, t1, warnings)
-        except OutOfMemoryLimit:
+        except (OutOfMemoryLimit, MemoryError):
             return stopped("instantiation", Status.MEMOUT, t1, warnings)
     from ocplan.search.policy import run_configuration
     t2 = time.perf_counter()
@@ -238,7 +238,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         try:  # past the limit, the plan as found is the answer
             with limited(remaining()):
                 plan = _postprocess(task, result)
-        except (OutOfTime, OutOfMemoryLimit):
+        except (OutOfTime, OutOfMemoryLimit, MemoryError):
             pass
     t3 = time.perf_counter()
     statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),

@@ -10,7 +10,7 @@ code   meaning
 10     proven unsolvable: the reachable state space holds no goal state
 11     no plan found, but unsolvability is not proven (incomplete search)
 20     time limit reached
-21     memory limit reached
+21     memory limit reached (--memory-limit, or the process ran out of memory)
 70     internal error (a bug in ocplan: please report it)
 =====  ==============================================================
 """

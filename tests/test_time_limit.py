@@ -153,6 +153,30 @@ def test_instantiation_stops_at_the_memory_limit():
     assert peak_rss_mb() < limit + 100  # stopped within a few ticks of the limit
 
 
+@pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX resource limits")
+def test_running_out_of_memory_is_a_memout_not_a_crash(tmp_path):
+    """Memory that runs out under the process's own limit (``ulimit -v``, a
+    batch system's cap) is reported as the memory limit reached, with exit 21
+    and one line, where Python raises MemoryError (it was an "internal error",
+    exit 70)."""
+    import resource
+    import subprocess
+    import sys
+
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(big_problem())
+    cap = 600 * 2 ** 20  # address space: the grounding needs about 1.5 GB
+
+    def limit_memory():
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+
+    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", str(tmp_path / "p.pddl")],
+                         capture_output=True, text=True, timeout=120, preexec_fn=limit_memory)
+    assert run.returncode == 21, run.stderr
+    assert "memory limit reached during instantiation" in run.stderr
+    assert "Traceback" not in run.stderr and "internal error" not in run.stderr
+
+
 def test_a_memory_limit_already_exceeded_stops_at_once():
     from ocplan.search.budget import peak_rss_mb
     from ocplan.timelimit import OutOfMemoryLimit
