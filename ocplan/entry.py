@@ -116,6 +116,10 @@ def main(argv: list[str] | None = None) -> None:
         import ocplan.api
 
         ocplan.api.KEEP_STOPPED_STAGE = True  # this process ends with the answer
+        if params["memory_limit"] is not None:
+            from ocplan.timelimit import cap_process_memory
+
+            cap_process_memory(params["memory_limit"])
     code = guarded(lambda: run_solve(**params))
     if argv is None:
         # All is written: end without the interpreter's finalization, which

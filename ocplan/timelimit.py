@@ -23,6 +23,43 @@ from __future__ import annotations
 import time
 
 
+#: The hard memory backstop's room above ``--memory-limit`` (MiB; or 5 % of
+#: it, whichever is larger): ``cap_process_memory``.
+HARD_CAP_SLACK_MB = 16.0
+
+
+def cap_process_memory(memory_mb: float) -> None:
+    """In ocplan's own process (``ocplan.entry``): a hard backstop under the
+    timer's reading of the peak resident memory.  One C call (a dict or set
+    doubling its table, a sort) can allocate tens of MiB before the timer's
+    next 50 ms tick is handled, so the timer alone stopped a grounding at 187
+    MiB under ``--memory-limit 150`` (bench/results/limits.md).  The soft
+    RLIMIT_DATA (on Linux since 4.7: the heap and private anonymous mappings,
+    within a few MiB of the resident memory of a Python process without
+    threads) is set to the limit plus ``HARD_CAP_SLACK_MB``; an allocation
+    beyond it raises MemoryError, which every stage reports as MEMOUT.  Only
+    where /proc/self/status shows the data size, and never below what the
+    process already holds plus the slack (a limit already exceeded is the
+    timer's to report, at once)."""
+    try:
+        import resource
+
+        with open("/proc/self/status") as status:
+            data_kb = next(int(line.split()[1]) for line in status if line.startswith("VmData:"))
+    except (ImportError, OSError, StopIteration, ValueError, IndexError):
+        return
+    slack = max(HARD_CAP_SLACK_MB, 0.05 * memory_mb)
+    cap_mb = memory_mb + slack
+    if cap_mb < data_kb / 1024 + slack:
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    cap = int(cap_mb * 2 ** 20)
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    if soft == resource.RLIM_INFINITY or cap < soft:
+        resource.setrlimit(resource.RLIMIT_DATA, (cap, hard))
+
+
 class OutOfTime(Exception):
     """The time limit of a ``time_limit`` block expired inside it."""
 

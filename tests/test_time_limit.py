@@ -1,5 +1,6 @@
 """--time-limit holds in instantiation, search and post-processing (ocplan.timelimit)."""
 import signal
+import sys
 import time
 
 import pytest
@@ -175,6 +176,66 @@ def test_running_out_of_memory_is_a_memout_not_a_crash(tmp_path):
     assert run.returncode == 21, run.stderr
     assert "memory limit reached during instantiation" in run.stderr
     assert "Traceback" not in run.stderr and "internal error" not in run.stderr
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_DATA as on Linux")
+def test_the_hard_memory_cap_stops_one_big_allocation():
+    """cap_process_memory (ocplan's own process under --memory-limit): an
+    allocation the 50 ms timer could only see afterwards fails at once."""
+    import subprocess
+
+    code = ("from ocplan.timelimit import cap_process_memory\n"
+            "from ocplan.search.budget import peak_rss_mb\n"
+            "limit = peak_rss_mb() + 100\n"
+            "cap_process_memory(limit)\n"
+            "room = bytearray(60 * 2 ** 20)\n"  # within the limit: allowed
+            "try:\n"
+            "    bytearray(200 * 2 ** 20)\n"
+            "except MemoryError:\n"
+            "    print('capped', peak_rss_mb() < limit)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.stdout.split() == ["capped", "True"], run.stdout + run.stderr
+
+
+def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
+    """ocplan solve --memory-limit M on a grounding that would take 1.5 GB: exit 21
+    and a peak within the hard cap's slack of M (the timer alone once let it
+    reach M + 37 MiB)."""
+    import resource
+    import subprocess
+
+    from ocplan.timelimit import HARD_CAP_SLACK_MB
+
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(big_problem())
+    limit = 150
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", "--memory-limit", str(limit),
+                          str(tmp_path / "p.pddl")], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 21, run.stderr
+    assert "memory limit reached during instantiation" in run.stderr
+    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    if peak_mb * 1024 > before:  # the largest child so far is this one
+        assert peak_mb <= limit + HARD_CAP_SLACK_MB + 8, peak_mb
+
+
+def test_a_memory_limit_counts_the_process_not_its_parent(tmp_path):
+    """Started by a process holding 300 MB, ``ocplan solve --memory-limit 200``
+    solves a small problem: the peak is the process's own (Linux keeps
+    ru_maxrss across exec, so it read the parent's 300 MB and stopped at once)."""
+    import subprocess
+
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(big_problem(5))
+    code = ("import subprocess, sys\n"
+            "held = bytearray(300 * 2 ** 20)\n"
+            "run = subprocess.run([sys.executable, '-m', 'ocplan', 'solve', '--quiet',\n"
+            "                      '--memory-limit', '200', sys.argv[1]],\n"
+            "                     preexec_fn=lambda: None)\n"  # fork (not vfork): the hardest case
+            "sys.exit(run.returncode)\n")
+    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "p.pddl")],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
 
 
 def test_a_memory_limit_already_exceeded_stops_at_once():

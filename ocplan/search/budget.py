@@ -36,9 +36,22 @@ DEFAULT_PROGRESS_INTERVAL = 1 << 14
 _RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
 
 ProgressCallback = Callable[[dict], None]
+# The peak memory is read at most once per this many seconds.
+MEMORY_READ_S = 0.01
 
 
 def peak_rss_mb() -> float:
+    """The process's peak resident memory (MiB).  On Linux, VmHWM of
+    /proc/self/status: ru_maxrss survives exec, so a process started by a
+    big one (a notebook, a test run) would read its parent's peak as its own
+    and stop at once under ``--memory-limit``."""
+    try:
+        with open("/proc/self/status", "rb") as status:
+            for line in status:
+                if line.startswith(b"VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except (OSError, ValueError, IndexError):
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * _RSS_UNIT_KB / 1024
 
 
@@ -55,6 +68,7 @@ class Budget:
         self.start = time.perf_counter()
         self.deadline = self.start + time_limit if time_limit is not None else math.inf
         self.memory_limit_mb = memory_limit_mb
+        self._next_memory_read = self.start
         self.max_states = max_states
         self.progress = progress
         if progress_interval < CHECK_EVERY or progress_interval & (progress_interval - 1):
@@ -73,8 +87,10 @@ class Budget:
             return Status.TIMEOUT
         if self.max_states is not None and n_states > self.max_states:
             return Status.STATE_LIMIT
-        if self.memory_limit_mb is not None and peak_rss_mb() > self.memory_limit_mb:
-            return Status.MEMOUT
+        if self.memory_limit_mb is not None and now >= self._next_memory_read:
+            self._next_memory_read = now + MEMORY_READ_S  # a read costs about 15 us
+            if peak_rss_mb() > self.memory_limit_mb:
+                return Status.MEMOUT
         if self.progress is not None and expanded >= self._next_progress:
             self._next_progress = expanded - expanded % self.progress_interval \
                 + self.progress_interval
