@@ -223,14 +223,17 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     counts = _CountsSoFar(progress)
     try:
         # The searches stop themselves at their budget checks; the timer is the
-        # backstop when one heuristic call (or a tree compilation) outlasts the time left.
-        with bounded(None if time_limit is None else remaining() + SEARCH_GRACE_S):
+        # backstop when one heuristic call (or a tree compilation) outlasts the
+        # time left, or a heuristic's set-up (no budget checks) the memory.
+        with bounded(None if time_limit is None else remaining() + SEARCH_GRACE_S,
+                     memory_limit_mb):
             result = run_configuration(
                 task, search, heuristic, weight, optimal,
                 time_limit=None if time_limit is None else max(0.0, remaining()),
                 memory_limit_mb=memory_limit_mb, progress=counts)
-    except OutOfTime:
-        result = SearchResult(Status.TIMEOUT, None,
+    except (OutOfTime, OutOfMemoryLimit) as e:
+        status = Status.TIMEOUT if isinstance(e, OutOfTime) else Status.MEMOUT
+        result = SearchResult(status, None,
                               SearchStats(**counts.totals(), search_seconds=time.perf_counter() - t2,
                                           extra={"stopped_in": "search", "counted_until_s": counts.seconds}))
     plan = result.plan

@@ -76,8 +76,13 @@ def _read_bytes(p: str, kind: str) -> bytes:
         raise _open_error(e, p, kind) from None
     try:
         with open(fd, "rb") as f:
-            _check_mode(os.fstat(f.fileno()), p, kind)  # the file opened is the one checked
-            data = f.read(MAX_INPUT_BYTES + 1)
+            st = os.fstat(f.fileno())
+            _check_mode(st, p, kind)  # the file opened is the one checked
+            # Its size and one byte more (to see it grow): read(MAX_INPUT_BYTES + 1)
+            # would allocate 64 MiB up front, past a tight --memory-limit's hard cap.
+            data = f.read(st.st_size + 1)
+            if len(data) > st.st_size:
+                data += f.read(MAX_INPUT_BYTES + 1 - len(data))
     except OSError as e:
         raise InputError(f"cannot read {kind} file: {e.strerror}", source=p) from None
     if len(data) > MAX_INPUT_BYTES:  # it grew after the check

@@ -76,6 +76,29 @@ def test_a_search_stopped_by_the_backstop_keeps_its_counts(monkeypatch):
     assert len(seen) == 3  # the caller's callback still gets every report
 
 
+def test_a_heuristic_set_up_is_stopped_at_the_memory_limit(monkeypatch):
+    """The search stage's timer reads the memory too: a set-up that allocates
+    without budget checks (landmark tables, compiled trees) ends as MEMOUT
+    within a few ticks of the limit."""
+    import ocplan.search.policy as policy
+    from ocplan.search.budget import peak_rss_mb
+
+    def greedy_set_up(task, *args, **kwargs):
+        hoard = []
+        while True:
+            hoard.append(bytearray(2 ** 20))  # 1 MiB at a time, touched
+            hoard[-1][::4096] = b"x" * 256
+
+    monkeypatch.setattr(policy, "run_configuration", greedy_set_up)
+    domain = parse_domain(DOMAIN)
+    limit = peak_rss_mb() + 80
+    result = solve(parse_problem(big_problem(5), "p", domain), domain, memory_limit_mb=limit,
+                   time_limit=30)  # (without the memory reading, a TIMEOUT)
+    assert result.status is Status.MEMOUT and result.statistics["stopped_in"] == "search"
+    assert peak_rss_mb() < limit + 60
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
 def test_an_expiry_that_is_swallowed_comes_again():
     """Python drops an exception raised inside a finalizer; the timer repeats,
     so the block still ends."""

@@ -392,7 +392,7 @@ def solve_anytime(task: GroundTask, time_limit: float | None = None,
     from ocplan.search.anytime import bounded_lazy_search, cost_view
     from ocplan.search.heuristics.relaxation import HFFHeuristic
     from ocplan.search.successors import SuccessorGenerator
-    from ocplan.timelimit import OutOfTime
+    from ocplan.timelimit import OutOfMemoryLimit, OutOfTime
 
     start = time.perf_counter()
     successors = SuccessorGenerator(task)
@@ -459,7 +459,7 @@ def solve_anytime(task: GroundTask, time_limit: float | None = None,
             break
     except OutOfTime:  # the caller's backstop timer (ocplan.api): keep the best plan
         stop = "time limit"
-    except MemoryError:
+    except (OutOfMemoryLimit, MemoryError):  # that timer, or the hard cap (ocplan.timelimit)
         stop = "memory limit"
     stats = SearchStats(*totals, search_seconds=time.perf_counter() - start,
                         extra=dict(first.stats.extra))
