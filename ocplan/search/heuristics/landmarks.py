@@ -67,6 +67,7 @@ DEFAULT_PROGRESSION = "future"
 #: The largest disjunctive landmark kept (facts), as Fast Downward's 4; below
 #: 2 none are made.
 DISJUNCTIVE_MAX_SIZE = 4
+_UNREACHED = 1 << 30  # the layer of a fact the relaxed exploration never reaches
 
 
 class LandmarkGraph:
@@ -168,6 +169,8 @@ class LandmarkGraph:
         predicate = self._predicates() if with_disjunctions else None
         by_facts: dict[int, int] = {}  # disjunction mask -> landmark id
         claimed = 0  # facts of some disjunctive landmark
+        layer = self._layers(n, init_facts)
+        top = [max([layer[q] for q in p], default=0) for p in pre]  # when each op first applies
         queue = [f for f in bits(lm) if not init >> f & 1]
         done = set()
         while queue:
@@ -178,8 +181,18 @@ class LandmarkGraph:
             if l in done:
                 continue
             done.add(l)
-            reached = self._reach_without(n, init_facts, l)
-            first = [o for o in achievers[l] if all(reached[q] for q in pre[o])]
+            # No achiever of l applies before the layer just before l's first,
+            # so every fact of an earlier layer, or of that one, is reached
+            # without them: an achiever applicable there is a first achiever.
+            # Only the later ones need the exploration without l's achievers.
+            first_layer = min([layer[f] for f in bits(disjunctive[l])]) if l >= n else layer[l]
+            unsure = [o for o in achievers[l] if first_layer <= top[o] < _UNREACHED]
+            if unsure:
+                reached = self._reach_without(n, init_facts, l, unsure)
+                first = [o for o in achievers[l] if top[o] < first_layer
+                         or (top[o] < _UNREACHED and all(reached[q] for q in pre[o]))]
+            else:
+                first = [o for o in achievers[l] if top[o] < first_layer]
             if not first:  # no first achiever: l is unreachable
                 continue
             shared = -1
@@ -356,15 +369,44 @@ class LandmarkGraph:
                             queued[o2] = 1
         return labels
 
-    def _reach_without(self, n: int, init_facts: list[int], fact: int) -> bytearray:
+    def _layers(self, n: int, init_facts: list[int]) -> list[int]:
+        """Per fact the layer of the relaxed exploration from the initial
+        state where it is first reached (``_UNREACHED``: never)."""
+        pre_of, adds = self._pre_of, self._adds
+        layer = [_UNREACHED] * n
+        for f in init_facts:
+            layer[f] = 0
+        missing = self._pre_count[:]
+        fired = list(self._no_pre)
+        frontier = list(init_facts)
+        k = 0
+        while frontier or fired:
+            for f in frontier:  # facts of layer k: the operators they complete fire now
+                for o in pre_of[f]:
+                    missing[o] -= 1
+                    if not missing[o]:
+                        fired.append(o)
+            frontier = []
+            for o in fired:
+                for a in adds[o]:
+                    if layer[a] == _UNREACHED:
+                        layer[a] = k + 1
+                        frontier.append(a)
+            fired = []
+            k += 1
+        return layer
+
+    def _reach_without(self, n: int, init_facts: list[int], fact: int,
+                       asked: list[int] | None = None) -> bytearray:
         """Facts reached by the relaxed exploration from the initial state
         without the operators that add ``fact`` (a 0/1 byte per fact), as far
-        as the preconditions of those operators are concerned: the exploration
-        stops once all of them are reached, the only facts the caller reads."""
+        as the preconditions of the operators ``asked`` about (default: those
+        banned ones) are concerned: the exploration stops once all of them are
+        reached, the only facts the caller reads."""
         pre, adds, pre_of = self._pre, self._adds, self._pre_of
         banned = self.achievers[fact]
         wanted = bytearray(n)
-        for o in banned:
+        for o in (banned if asked is None else asked):
             for q in pre[o]:
                 wanted[q] = 1
         reached = bytearray(n)
