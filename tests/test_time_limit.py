@@ -224,7 +224,7 @@ def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
     """ocplan solve --memory-limit M on a grounding that would take 1.5 GB: exit 21
     and a peak within the hard cap's slack of M (the timer alone once let it
     reach M + 37 MiB)."""
-    import resource
+    import json
     import subprocess
 
     from ocplan.timelimit import HARD_CAP_SLACK_MB
@@ -232,14 +232,21 @@ def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
     (tmp_path / "domain.pddl").write_text(DOMAIN)
     (tmp_path / "p.pddl").write_text(big_problem())
     limit = 150
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", "--memory-limit", str(limit),
-                          str(tmp_path / "p.pddl")], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 21, run.stderr
-    assert "memory limit reached during instantiation" in run.stderr
-    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    if peak_mb * 1024 > before:  # the largest child so far is this one
-        assert peak_mb <= limit + HARD_CAP_SLACK_MB + 8, peak_mb
+    # Started from a small process: a child's ru_maxrss starts at its parent's
+    # resident memory (Linux), and this test process may hold hundreds of MB.
+    code = ("import json, os, subprocess, sys\n"
+            "p = subprocess.Popen([sys.executable, '-m', 'ocplan', 'solve', '--memory-limit',\n"
+            "                      sys.argv[1], sys.argv[2]], stdout=subprocess.DEVNULL,\n"
+            "                     stderr=subprocess.PIPE, text=True)\n"
+            "err = p.stderr.read()\n"
+            "_, status, usage = os.wait4(p.pid, 0)\n"
+            "print(json.dumps([os.waitstatus_to_exitcode(status), usage.ru_maxrss, err]))\n")
+    run = subprocess.run([sys.executable, "-c", code, str(limit), str(tmp_path / "p.pddl")],
+                         capture_output=True, text=True, timeout=120)
+    code, peak_kb, err = json.loads(run.stdout)
+    assert code == 21, err
+    assert "memory limit reached during instantiation" in err
+    assert peak_kb / 1024 <= limit + HARD_CAP_SLACK_MB + 8, peak_kb
 
 
 def test_a_memory_limit_counts_the_process_not_its_parent(tmp_path):
