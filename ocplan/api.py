@@ -183,7 +183,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
     def remaining() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
 
-    def limited(seconds: float | None):  # the stages without budget checks of their own
+    def limited(seconds: float | None):  # a timer for both limits (ocplan.timelimit)
         return bounded(seconds, memory_limit_mb)
 
     def stopped(stage: str, status: Status, t1: float, warnings: tuple[str, ...] = ()
@@ -225,8 +225,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         # The searches stop themselves at their budget checks; the timer is the
         # backstop when one heuristic call (or a tree compilation) outlasts the
         # time left, or a heuristic's set-up (no budget checks) the memory.
-        with bounded(None if time_limit is None else remaining() + SEARCH_GRACE_S,
-                     memory_limit_mb):
+        with limited(None if time_limit is None else remaining() + SEARCH_GRACE_S):
             result = run_configuration(
                 task, search, heuristic, weight, optimal,
                 time_limit=None if time_limit is None else max(0.0, remaining()),

@@ -41,16 +41,16 @@ def cap_process_memory(memory_mb: float) -> None:
     where /proc/self/status shows the data size, and never below what the
     process already holds plus the slack (a limit already exceeded is the
     timer's to report, at once)."""
-    try:
-        import resource
+    from ocplan.search.budget import process_status_mb
 
-        with open("/proc/self/status") as status:
-            data_kb = next(int(line.split()[1]) for line in status if line.startswith("VmData:"))
-    except (ImportError, OSError, StopIteration, ValueError, IndexError):
+    data_mb = process_status_mb(b"VmData")
+    if data_mb is None:
         return
+    import resource
+
     slack = max(HARD_CAP_SLACK_MB, 0.05 * memory_mb)
     cap_mb = memory_mb + slack
-    if cap_mb < data_kb / 1024 + slack:
+    if cap_mb < data_mb + slack:
         return
     soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
     cap = int(cap_mb * 2 ** 20)

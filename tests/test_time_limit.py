@@ -24,6 +24,14 @@ def big_problem(n=40):
            f"(:goal (done x0 x1 x2 x3 x4)))"
 
 
+def big_problem_file(tmp_path, n=40):
+    """``big_problem(n)`` as p.pddl with its domain beside it."""
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    problem = tmp_path / "p.pddl"
+    problem.write_text(big_problem(n))
+    return problem
+
+
 def test_instantiation_stops_at_the_time_limit():
     domain = parse_domain(DOMAIN)
     problem = parse_problem(big_problem(), "p", domain)
@@ -88,6 +96,7 @@ def test_a_heuristic_set_up_is_stopped_at_the_memory_limit(monkeypatch):
         while True:
             hoard.append(bytearray(2 ** 20))  # 1 MiB at a time, touched
             hoard[-1][::4096] = b"x" * 256
+            time.sleep(0.002)  # at most 25 MiB between two 50 ms readings
 
     monkeypatch.setattr(policy, "run_configuration", greedy_set_up)
     domain = parse_domain(DOMAIN)
@@ -120,7 +129,6 @@ def test_parsing_stops_at_the_time_limit(tmp_path):
     """A problem file of megabytes parses for seconds: the limit holds there too,
     in the API and on the command line (exit 20, one line saying where)."""
     import subprocess
-    import sys
 
     from ocplan import exitcodes
 
@@ -185,16 +193,14 @@ def test_running_out_of_memory_is_a_memout_not_a_crash(tmp_path):
     exit 70)."""
     import resource
     import subprocess
-    import sys
 
-    (tmp_path / "domain.pddl").write_text(DOMAIN)
-    (tmp_path / "p.pddl").write_text(big_problem())
+    problem = big_problem_file(tmp_path)
     cap = 600 * 2 ** 20  # address space: the grounding needs about 1.5 GB
 
     def limit_memory():
         resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
 
-    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", str(tmp_path / "p.pddl")],
+    run = subprocess.run([sys.executable, "-m", "ocplan", "solve", str(problem)],
                          capture_output=True, text=True, timeout=120, preexec_fn=limit_memory)
     assert run.returncode == 21, run.stderr
     assert "memory limit reached during instantiation" in run.stderr
@@ -229,8 +235,7 @@ def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
 
     from ocplan.timelimit import HARD_CAP_SLACK_MB
 
-    (tmp_path / "domain.pddl").write_text(DOMAIN)
-    (tmp_path / "p.pddl").write_text(big_problem())
+    problem = big_problem_file(tmp_path)
     limit = 150
     # Started from a small process: a child's ru_maxrss starts at its parent's
     # resident memory (Linux), and this test process may hold hundreds of MB.
@@ -241,7 +246,7 @@ def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
             "err = p.stderr.read()\n"
             "_, status, usage = os.wait4(p.pid, 0)\n"
             "print(json.dumps([os.waitstatus_to_exitcode(status), usage.ru_maxrss, err]))\n")
-    run = subprocess.run([sys.executable, "-c", code, str(limit), str(tmp_path / "p.pddl")],
+    run = subprocess.run([sys.executable, "-c", code, str(limit), str(problem)],
                          capture_output=True, text=True, timeout=120)
     code, peak_kb, err = json.loads(run.stdout)
     assert code == 21, err
@@ -255,15 +260,14 @@ def test_a_memory_limit_counts_the_process_not_its_parent(tmp_path):
     ru_maxrss across exec, so it read the parent's 300 MB and stopped at once)."""
     import subprocess
 
-    (tmp_path / "domain.pddl").write_text(DOMAIN)
-    (tmp_path / "p.pddl").write_text(big_problem(5))
+    problem = big_problem_file(tmp_path, 5)
     code = ("import subprocess, sys\n"
             "held = bytearray(300 * 2 ** 20)\n"
             "run = subprocess.run([sys.executable, '-m', 'ocplan', 'solve', '--quiet',\n"
             "                      '--memory-limit', '200', sys.argv[1]],\n"
             "                     preexec_fn=lambda: None)\n"  # fork (not vfork): the hardest case
             "sys.exit(run.returncode)\n")
-    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "p.pddl")],
+    run = subprocess.run([sys.executable, "-c", code, str(problem)],
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
 
@@ -286,13 +290,11 @@ def test_the_command_ends_soon_after_a_stopped_instantiation(tmp_path):
     it exits."""
     import json
     import subprocess
-    import sys
 
-    (tmp_path / "domain.pddl").write_text(DOMAIN)
-    (tmp_path / "p.pddl").write_text(big_problem())
+    problem = big_problem_file(tmp_path)
     t = time.perf_counter()
     run = subprocess.run([sys.executable, "-m", "ocplan", "solve", "--time-limit", "3", "--json",
-                          str(tmp_path / "p.pddl")], capture_output=True, text=True, timeout=60)
+                          str(problem)], capture_output=True, text=True, timeout=60)
     wall = time.perf_counter() - t
     stats = json.loads(run.stdout.strip().splitlines()[-1])["statistics"]
     assert run.returncode == 20 and stats["stopped_in"] == "instantiation"

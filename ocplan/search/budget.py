@@ -40,18 +40,28 @@ ProgressCallback = Callable[[dict], None]
 MEMORY_READ_S = 0.01
 
 
+def process_status_mb(field: bytes) -> float | None:
+    """A size field of /proc/self/status (``b"VmHWM"``, ``b"VmData"``) in
+    MiB, or None where there is no such file (not Linux)."""
+    prefix = field + b":"
+    try:
+        with open("/proc/self/status", "rb") as status:
+            for line in status:
+                if line.startswith(prefix):
+                    return int(line.split()[1]) / 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
 def peak_rss_mb() -> float:
     """The process's peak resident memory (MiB).  On Linux, VmHWM of
     /proc/self/status: ru_maxrss survives exec, so a process started by a
     big one (a notebook, a test run) would read its parent's peak as its own
     and stop at once under ``--memory-limit``."""
-    try:
-        with open("/proc/self/status", "rb") as status:
-            for line in status:
-                if line.startswith(b"VmHWM:"):
-                    return int(line.split()[1]) / 1024
-    except (OSError, ValueError, IndexError):
-        pass
+    peak = process_status_mb(b"VmHWM")
+    if peak is not None:
+        return peak
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * _RSS_UNIT_KB / 1024
 
 

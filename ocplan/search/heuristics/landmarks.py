@@ -164,7 +164,7 @@ class LandmarkGraph:
         module); fills ``parents``, ``gn_children``, ``gn`` and
         ``self.disjunctive`` (their ids are appended to the tables and to
         ``self.achievers``) and returns the landmark mask."""
-        pre, achievers = self._pre, self.achievers
+        pre, pre_mask, achievers = self._pre, self.view.pre_mask, self.achievers
         disjunctive = self.disjunctive
         predicate = self._predicates() if with_disjunctions else None
         by_facts: dict[int, int] = {}  # disjunction mask -> landmark id
@@ -197,10 +197,7 @@ class LandmarkGraph:
                 continue
             shared = -1
             for o in first:
-                m = 0
-                for q in pre[o]:
-                    m |= 1 << q
-                shared &= m
+                shared &= pre_mask[o]
             for p in bits(shared):
                 gn.add((p, l))
                 parents[l] |= 1 << p
