@@ -43,8 +43,9 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
     operators chosen at layer 1 (their positive preconditions hold in the state).
 
     A fact with many achievers has them grouped by their precondition needed
-    by the fewest operators (as a rule one rarely reached): a group whose key
-    fact is not in R(k-1) is skipped with one test."""
+    by the fewest operators (as a rule one rarely reached): the groups whose
+    key fact is in R(k-1) are read off one mask (``R(k-1) & key mask``), so the
+    others cost nothing."""
     n_ops = len(rt.costs)
     key_pre = task.key_preconditions()
     # rank[o]: o's position in (precondition count, id) order, the tie-break.
@@ -57,10 +58,14 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
         for a in rt.adds[o]:
             achievers[a].append(o)
     # Per fact, either its achievers in rank order (``flat``), or, when it has
-    # many, groups (key mask, members); achievers as (id, precondition mask).
+    # many, groups by key fact: the mask of the keys (``group_keys``), key ->
+    # members (``group_members``) and the members without preconditions
+    # (``group_free``); achievers as (id, precondition mask).
     pre_mask = rt.pre_mask
     flat: list[tuple[tuple[int, int], ...] | None] = [None] * task.n_facts
-    groups: list[tuple] = [()] * task.n_facts
+    group_keys = [0] * task.n_facts
+    group_members: list[dict[int, tuple] | None] = [None] * task.n_facts
+    group_free: list[tuple] = [()] * task.n_facts
     # Achievers with one precondition ("move from X"), when a fact has several:
     # the mask of their preconditions, and precondition -> the lowest such
     # achiever.  The applicable ones are then ``R(k-1) & mask``, and the least
@@ -71,12 +76,14 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
     for fact, ops in enumerate(achievers):
         if len(ops) > GROUP_ACHIEVERS_OVER:
             grouped: dict[int, list[int]] = {}
-            for o in ops:
-                key = 1 << key_pre[o] if key_pre[o] >= 0 else 0
-                grouped.setdefault(key, []).append(o)
+            for o in ops:  # key -1: no preconditions
+                grouped.setdefault(key_pre[o], []).append(o)
             if len(grouped) * GROUP_SIZE_AT_LEAST <= len(ops):  # groups big enough to pay
-                groups[fact] = tuple((key, tuple((o, pre_mask[o]) for o in ms))
-                                     for key, ms in grouped.items())
+                members = {key: tuple((o, pre_mask[o]) for o in ms)
+                           for key, ms in grouped.items()}
+                group_free[fact] = members.pop(-1, ())
+                group_members[fact] = members
+                group_keys[fact] = sum(1 << key for key in members)
                 continue
         singles = [o for o in ops if rt.pre_count[o] == 1]
         if len(singles) >= SINGLES_AT_LEAST and rt.pre_count[ops[0]]:
@@ -89,7 +96,8 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
         flat[fact] = tuple((o, pre_mask[o]) for o in ops)
 
     def hff_difficulty(state, build=layer_builder(task, rt), gm=task.goal_mask,
-                       flat=flat, groups=groups, rank=rank, n_ops=n_ops,
+                       flat=flat, group_keys=group_keys, group_members=group_members,
+                       group_free=group_free, rank=rank, n_ops=n_ops,
                        single_mask=single_mask, single_by_pre=single_by_pre,
                        pre_mask=pre_mask, not_add=[~m for m in task.add_mask], INF=INF):
         if (state & gm) == gm:
@@ -179,9 +187,10 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
                 else:
                     best_d = 1 << 30
                     best_rank = n_ops
-                    for key, members in groups[g]:
-                        if (below & key) != key:
-                            continue
+                    keys = below & group_keys[g]
+                    by_key = group_members[g]
+                    members = group_free[g]
+                    while True:  # the free members, then each group whose key is in R(k-1)
                         for a, pm in members:
                             if (below & pm) == pm:
                                 d = 0
@@ -196,6 +205,11 @@ def hff_difficulty_function(task: GroundTask, rt: RelaxedTask):
                                     best_d, best_rank, o = d, rank[a], a
                                 if not d:
                                     break  # later members rank higher: none cheaper
+                        if not keys:
+                            break
+                        low = keys & -keys
+                        members = by_key[low.bit_length() - 1]
+                        keys ^= low
                 plan.append(o)
                 goals &= not_add[o]  # o also achieves its other adds at this layer
                 pending |= pre_mask[o]
