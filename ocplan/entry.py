@@ -98,41 +98,49 @@ def read_solve_args(args: list[str]) -> dict | None:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: exits with the command's documented code."""
-    if argv is None:
-        # The process ends with the command: the interpreter's last garbage
-        # collection over everything imported and searched (6 ms on a trivial
-        # problem, more after a big search) would free nothing the OS won't.
+    own = argv is None  # this process ends with the command
+    if own:
+        # The interpreter's last garbage collection over everything imported
+        # and searched (6 ms on a trivial problem, more after a big search)
+        # would free nothing the OS won't.
         atexit.register(gc.freeze)
-    args = sys.argv[1:] if argv is None else list(argv)
-    params = read_solve_args(args[1:]) if args[:1] == ["solve"] else None
-    if params is None:
+    args = sys.argv[1:] if own else list(argv)
+    solving = args[:1] == ["solve"]
+    if own and solving:
+        from ocplan import solve_command
+
+        solve_command.OWN_PROCESS = True
+    params = read_solve_args(args[1:]) if solving else None
+    if params is not None:
+        from ocplan.solve_command import guarded, run_solve
+
+        code = guarded(lambda: run_solve(**params))
+    else:
         from ocplan.cli import main as click_main
 
-        click_main(args)
-        return
-    from ocplan.solve_command import guarded, run_solve
-
-    if argv is None:
-        import ocplan.api
-
-        ocplan.api.KEEP_STOPPED_STAGE = True  # this process ends with the answer
-        if params["memory_limit"] is not None:
-            from ocplan.timelimit import cap_process_memory
-
-            cap_process_memory(params["memory_limit"])
-    code = guarded(lambda: run_solve(**params))
-    if argv is None:
-        # All is written: end without the interpreter's finalization, which
-        # frees every object one by one (seconds after a big task, or after
-        # an instantiation stopped at its limit: ocplan.api keeps that stage's
-        # data rather than free it before answering).
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):  # a closed pipe: nothing more to say
-                pass
-        os._exit(code)
-    sys.exit(code)
+        if not (own and solving):
+            click_main(args)
+            return
+        try:
+            click_main(args)
+            code = 0
+        except SystemExit as stop:
+            if not isinstance(stop.code, int):
+                raise
+            code = stop.code
+    if not own:
+        sys.exit(code)
+    # ocplan solve has written all: end without the interpreter's
+    # finalization, which frees every object one by one (seconds after a big
+    # task, or after an instantiation stopped at its limit: ocplan.api keeps
+    # that stage's data rather than free it before answering).  Other commands
+    # end as usual: they may have atexit work (a Dask cluster's shutdown).
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more to say
+            pass
+    os._exit(code)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,13 @@ import time
 from ocplan import exitcodes
 from ocplan.errors import InputError, OcplanError, shorten
 
+#: True in the console script's own process (``ocplan.entry``), which ends
+#: with the answer, whichever way the options were read: there a stage stopped
+#: at its limit is kept rather than freed (``api.KEEP_STOPPED_STAGE``), and
+#: ``--memory-limit`` also sets a hard cap for the solve
+#: (``timelimit.cap_process_memory``).  A library caller's process gets neither.
+OWN_PROCESS = False
+
 _NO_PLAN = {
     "unsolvable": "proven unsolvable (the reachable state space holds no goal state)",
     "unsolved": "search ended without a plan (unsolvability not proven)",
@@ -79,13 +86,18 @@ def run_solve(problem: str, domain: str | None, search: str | None, heuristic: s
     """Solve, print the plan (stdout) and statistics (stderr); returns the exit code.
     The caller has checked the options with ``usage_problem``."""
     from ocplan import api
+    from ocplan.timelimit import process_memory_capped
 
     overwrite = _may_overwrite_plan_file(plan_file) if plan_file else False
     progress = _Progress(not quiet and not as_json)
+    if OWN_PROCESS:
+        api.KEEP_STOPPED_STAGE = True
     try:
-        result = api.solve(problem, domain, search=search, heuristic=heuristic, optimal=optimal,
-                           weight=weight, time_limit=time_limit, memory_limit_mb=memory_limit,
-                           progress=progress, eliminate=not raw_plan)
+        with process_memory_capped(memory_limit if OWN_PROCESS else None):
+            result = api.solve(problem, domain, search=search, heuristic=heuristic,
+                               optimal=optimal, weight=weight, time_limit=time_limit,
+                               memory_limit_mb=memory_limit, progress=progress,
+                               eliminate=not raw_plan)
     finally:
         progress.close()
     if result.warnings and not quiet:

@@ -21,6 +21,7 @@ after a test that had left Dask objects for the collector).
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 
 
 #: The hard memory backstop's room above ``--memory-limit`` (MiB; or 5 % of
@@ -28,8 +29,8 @@ import time
 HARD_CAP_SLACK_MB = 16.0
 
 
-def cap_process_memory(memory_mb: float) -> None:
-    """In ocplan's own process (``ocplan.entry``): a hard backstop under the
+def cap_process_memory(memory_mb: float) -> tuple[int, int] | None:
+    """In ocplan's own process (``ocplan solve``): a hard backstop under the
     timer's reading of the peak resident memory.  One C call (a dict or set
     doubling its table, a sort) can allocate tens of MiB before the timer's
     next 50 ms tick is handled, so the timer alone stopped a grounding at 187
@@ -40,24 +41,42 @@ def cap_process_memory(memory_mb: float) -> None:
     beyond it raises MemoryError, which every stage reports as MEMOUT.  Only
     where /proc/self/status shows the data size, and never below what the
     process already holds plus the slack (a limit already exceeded is the
-    timer's to report, at once)."""
+    timer's to report, at once).  Returns the limits it replaced, or None
+    when it set none."""
     from ocplan.search.budget import process_status_mb
 
     data_mb = process_status_mb(b"VmData")
     if data_mb is None:
-        return
+        return None
     import resource
 
     slack = max(HARD_CAP_SLACK_MB, 0.05 * memory_mb)
     cap_mb = memory_mb + slack
     if cap_mb < data_mb + slack:
-        return
+        return None
     soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
     cap = int(cap_mb * 2 ** 20)
     if hard != resource.RLIM_INFINITY:
         cap = min(cap, hard)
     if soft == resource.RLIM_INFINITY or cap < soft:
         resource.setrlimit(resource.RLIMIT_DATA, (cap, hard))
+        return soft, hard
+    return None
+
+
+@contextmanager
+def process_memory_capped(memory_mb: float | None):
+    """``cap_process_memory`` for the block only (nothing when ``memory_mb`` is
+    None): what follows (writing the plan, validating it in PyBullet) is not
+    part of the limited work and runs without the cap."""
+    replaced = cap_process_memory(memory_mb) if memory_mb is not None else None
+    try:
+        yield
+    finally:
+        if replaced is not None:
+            import resource
+
+            resource.setrlimit(resource.RLIMIT_DATA, replaced)
 
 
 class OutOfTime(Exception):

@@ -226,6 +226,54 @@ def test_the_hard_memory_cap_stops_one_big_allocation():
     assert run.stdout.split() == ["capped", "True"], run.stdout + run.stderr
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_DATA as on Linux")
+def test_the_hard_memory_cap_is_lifted_after_its_block():
+    """process_memory_capped: the cap holds for the solve only (what follows,
+    such as a PyBullet validation, runs without it)."""
+    import subprocess
+
+    code = ("from ocplan.timelimit import process_memory_capped\n"
+            "from ocplan.search.budget import peak_rss_mb\n"
+            "with process_memory_capped(peak_rss_mb() + 100):\n"
+            "    try:\n"
+            "        bytearray(200 * 2 ** 20)\n"
+            "    except MemoryError:\n"
+            "        print('capped')\n"
+            "print('lifted', len(bytearray(200 * 2 ** 20)) == 200 * 2 ** 20)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.stdout.split() == ["capped", "lifted", "True"], run.stdout + run.stderr
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_DATA as on Linux")
+@pytest.mark.parametrize("spelling", [["--memory-limit", "500"],
+                                      # an option given twice: read by click (the last wins)
+                                      ["--memory-limit", "900", "--memory-limit", "500"]],
+                         ids=["quick-reader", "click"])
+def test_the_command_caps_its_solve_however_the_options_are_spelled(tmp_path, spelling):
+    """The console script sets the hard cap (limit + max(16 MiB, 5 %)) for the
+    solve whether its own reader or click read the options, and lifts it after."""
+    import subprocess
+
+    from ocplan.entry import read_solve_args
+
+    problem = big_problem_file(tmp_path, 5)
+    assert (read_solve_args([*spelling, str(problem)]) is None) == (len(spelling) > 2)
+    code = ("import resource, sys\n"
+            "from ocplan import api, entry\n"
+            "real = api.solve\n"
+            "def spy(*args, **kwargs):\n"
+            "    print('cap', resource.getrlimit(resource.RLIMIT_DATA)[0] // 2 ** 20,\n"
+            "          file=sys.stderr)\n"
+            "    return real(*args, **kwargs)\n"
+            "api.solve = spy\n"
+            "sys.argv = ['ocplan', 'solve', '--quiet', *sys.argv[1:]]\n"
+            "entry.main()\n")
+    run = subprocess.run([sys.executable, "-c", code, *spelling, str(problem)],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.split() == ["cap", "525"], run.stderr
+
+
 def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
     """ocplan solve --memory-limit M on a grounding that would take 1.5 GB: exit 21
     and a peak within the hard cap's slack of M (the timer alone once let it
