@@ -31,6 +31,11 @@ EVAL_CHECK_MASK = EVAL_CHECK_EVERY - 1
 # The progress callback is called once per this many expansions (a power of
 # two, at least CHECK_EVERY): a few times a second in the fastest searches.
 DEFAULT_PROGRESS_INTERVAL = 1 << 14
+# ... and at the first check after this many seconds without a report, where
+# expansions are slow (hFF on spider or scanalyzer: 30-130 states a second,
+# minutes per interval): the display moves, and a search the backstop timer
+# stops has recent counts to report.
+PROGRESS_EVERY_S = 1.0
 
 # ru_maxrss is in KiB on Linux and in bytes on macOS.
 _RSS_UNIT_KB = 1 / 1024 if sys.platform == "darwin" else 1
@@ -86,6 +91,7 @@ class Budget:
                              f"got {progress_interval}")
         self.progress_interval = progress_interval
         self._next_progress = progress_interval
+        self._next_progress_at = self.start + PROGRESS_EVERY_S
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -101,9 +107,11 @@ class Budget:
             self._next_memory_read = now + MEMORY_READ_S  # a read costs about 15 us
             if peak_rss_mb() > self.memory_limit_mb:
                 return Status.MEMOUT
-        if self.progress is not None and expanded >= self._next_progress:
+        if self.progress is not None and (expanded >= self._next_progress
+                                          or now >= self._next_progress_at):
             self._next_progress = expanded - expanded % self.progress_interval \
                 + self.progress_interval
+            self._next_progress_at = now + PROGRESS_EVERY_S
             self.progress({"expanded": expanded, "generated": generated,
                            "evaluated": evaluated, "states": n_states,
                            "seconds": round(now - self.start, 3)})

@@ -143,6 +143,22 @@ def test_progress_callback_is_called_with_statistics():
     assert [c["expanded"] for c in calls] == sorted(c["expanded"] for c in calls)
 
 
+def test_progress_is_reported_by_time_when_expansions_are_slow(monkeypatch):
+    """Where a heuristic call takes tens of milliseconds, 16,384 expansions take
+    minutes: a check after PROGRESS_EVERY_S without a report reports."""
+    from ocplan.search import budget
+
+    monkeypatch.setattr(budget, "PROGRESS_EVERY_S", 0.2)
+    calls = []
+    b = budget.Budget(progress=calls.append)
+    assert b.check(1, 1, 1, 1) is None and calls == []
+    time.sleep(0.25)
+    assert b.check(2, 3, 2, 2) is None
+    assert [(c["expanded"], c["generated"]) for c in calls] == [(2, 3)]
+    b.check(3, 4, 3, 3)  # the next report is due 0.2 s after that one
+    assert len(calls) == 1
+
+
 def test_statistics_are_filled():
     r = solve_task(grid_task(5), "astar", "hmax")
     st = r.stats
