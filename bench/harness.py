@@ -94,7 +94,10 @@ def run_measured(argv: list[str], cwd: Path, hard_limit_s: float,
     """Run argv as its own process group; kill the whole group after
     hard_limit_s.  Wall time covers the whole process (interpreter start
     included); peak RSS is the largest of the process and its waited-for
-    children (``os.wait4``'s rusage, in KiB on Linux)."""
+    children (``os.wait4``'s rusage, in KiB on Linux).  On Linux that figure
+    is never below this process's own resident memory (``ru_maxrss`` is kept
+    across exec), so ``run_one`` takes ocplan's own reading
+    (``statistics.peak_memory_mb``) where its output has one."""
     out_path, err_path = cwd / ".bench-stdout", cwd / ".bench-stderr"
     with open(out_path, "wb") as fout, open(err_path, "wb") as ferr:
         start = time.perf_counter()
@@ -260,7 +263,8 @@ def ocplan_config(name: str, search: str | None, heuristic: str | None,
             out.expansions = st.get("expanded")
             out.cost = data.get("cost")
             out.extra = {k: st.get(k) for k in ("instantiate_s", "search_s", "facts",
-                                                "operators", "generated", "evaluated")}
+                                                "operators", "generated", "evaluated",
+                                                "peak_memory_mb")}
         if status == "solved":
             out.plan_file = f.plan if f.plan.exists() else None
             if out.plan_file is None:
@@ -514,7 +518,8 @@ def run_one(cfg: Config, prob: Problem, time_limit: float, grace: float,
                "problem": prob.name, "status": out.status, "wall_s": f"{m.wall_s:.3f}",
                "plan_length": "", "cost": "" if out.cost is None else out.cost,
                "expansions": "" if out.expansions is None else out.expansions,
-               "valid": "", "cpu_s": f"{m.cpu_s:.3f}", "peak_rss_mb": f"{m.peak_rss_mb:.1f}",
+               "valid": "", "cpu_s": f"{m.cpu_s:.3f}",
+               "peak_rss_mb": f"{out.extra.get('peak_memory_mb') or m.peak_rss_mb:.1f}",
                "exit_code": "" if m.returncode is None else m.returncode,
                "instantiate_s": out.extra.get("instantiate_s") or "",
                "search_s": out.extra.get("search_s") or "",

@@ -60,12 +60,14 @@ def run_case(name: str, problem: Path, args: list[str], workdir: Path) -> dict:
             str(problem)]
     m = harness.run_measured(argv, workdir, hard_limit_s=120)
     stage = "-"
+    rss = m.peak_rss_mb  # floored by this script's own memory (harness.run_measured)
     try:
         stats = json.loads(m.stdout.strip().splitlines()[-1]).get("statistics") or {}
         stage = stats.get("stopped_in") or ("search" if m.returncode in (20, 21) else "-")
+        rss = stats.get("peak_memory_mb") or rss  # the run's own reading
     except (json.JSONDecodeError, IndexError):
         pass
-    return {"case": name, "args": " ".join(args), "wall": m.wall_s, "rss": m.peak_rss_mb,
+    return {"case": name, "args": " ".join(args), "wall": m.wall_s, "rss": rss,
             "code": m.returncode, "stage": stage}
 
 

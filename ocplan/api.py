@@ -190,7 +190,8 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
                 ) -> SolveResult:
         t2 = time.perf_counter()
         statistics = {"parse_s": round(t1 - t0, 6), "instantiate_s": round(t2 - t1, 6),
-                      "search_s": 0.0, "total_s": round(t2 - t0, 6), "stopped_in": stage}
+                      "search_s": 0.0, "total_s": round(t2 - t0, 6), "stopped_in": stage,
+                      "peak_memory_mb": _peak_memory_mb()}
         return SolveResult(status, None, domain_file, problem_file, {}, statistics,
                            True, warnings)
 
@@ -250,6 +251,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         statistics["plan_length_before_elimination"] = len(result.plan)
     if task.symmetry_info:
         statistics.update(task.symmetry_info)
+    statistics["peak_memory_mb"] = _peak_memory_mb()
     return SolveResult(result.status, plan, domain_file, problem_file, _config(result),
                        statistics, task.unit_cost, warnings)
 
@@ -319,6 +321,15 @@ def _postprocess(task, result: SearchResult) -> Plan | None:
     from ocplan.search.postprocess import eliminate_actions
 
     return eliminate_actions(task, result.plan)
+
+
+def _peak_memory_mb() -> float:
+    """The process's peak resident memory so far (MiB; in ``ocplan solve``,
+    that of the run: Linux's VmHWM starts afresh at exec, unlike the
+    ``ru_maxrss`` a parent's ``wait4`` reports)."""
+    from ocplan.search.budget import peak_rss_mb
+
+    return round(peak_rss_mb(), 1)
 
 
 def _statistics(task, result: SearchResult) -> dict[str, Any]:

@@ -305,19 +305,23 @@ def test_the_command_stops_a_grounding_near_its_memory_limit(tmp_path):
 def test_a_memory_limit_counts_the_process_not_its_parent(tmp_path):
     """Started by a process holding 300 MB, ``ocplan solve --memory-limit 200``
     solves a small problem: the peak is the process's own (Linux keeps
-    ru_maxrss across exec, so it read the parent's 300 MB and stopped at once)."""
+    ru_maxrss across exec, so it read the parent's 300 MB and stopped at once),
+    and so is the peak its statistics report."""
+    import json
     import subprocess
 
     problem = big_problem_file(tmp_path, 5)
     code = ("import subprocess, sys\n"
             "held = bytearray(300 * 2 ** 20)\n"
-            "run = subprocess.run([sys.executable, '-m', 'ocplan', 'solve', '--quiet',\n"
+            "run = subprocess.run([sys.executable, '-m', 'ocplan', 'solve', '--json',\n"
             "                      '--memory-limit', '200', sys.argv[1]],\n"
             "                     preexec_fn=lambda: None)\n"  # fork (not vfork): the hardest case
             "sys.exit(run.returncode)\n")
     run = subprocess.run([sys.executable, "-c", code, str(problem)],
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
+    peak = json.loads(run.stdout)["statistics"]["peak_memory_mb"]
+    assert 5 < peak < 200, peak
 
 
 def test_a_memory_limit_already_exceeded_stops_at_once():
