@@ -233,9 +233,13 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
                 memory_limit_mb=memory_limit_mb, progress=counts)
     except (OutOfTime, OutOfMemoryLimit) as e:
         status = Status.TIMEOUT if isinstance(e, OutOfTime) else Status.MEMOUT
+        # What ran is known only when it returns: name what was asked for.
+        asked = {"search": search or ("optimal" if optimal else "default"),
+                 "heuristic": heuristic}
         result = SearchResult(status, None,
                               SearchStats(**counts.totals(), search_seconds=time.perf_counter() - t2,
-                                          extra={"stopped_in": "search", "counted_until_s": counts.seconds}))
+                                          extra={"stopped_in": "search", "counted_until_s": counts.seconds}),
+                              config=asked)
     plan = result.plan
     if eliminate:
         try:  # past the limit, the plan as found is the answer

@@ -82,6 +82,7 @@ def test_a_search_stopped_by_the_backstop_keeps_its_counts(monkeypatch):
     stats = result.statistics
     assert (stats["expanded"], stats["generated"], stats["stopped_in"]) == (250, 750, "search")
     assert len(seen) == 3  # the caller's callback still gets every report
+    assert result.config == {"search": "default", "heuristic": None}  # what was asked for
 
 
 def test_a_heuristic_set_up_is_stopped_at_the_memory_limit(monkeypatch):
