@@ -195,6 +195,7 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         return SolveResult(status, None, domain_file, problem_file, {}, statistics,
                            True, warnings)
 
+    policy_optimal = optimal and search is None and heuristic is None
     domain_file, problem_file = files_of(domain, problem)
     # The collector stays paused until each timer is stopped: collecting what an
     # interrupted stage left takes long enough for the timer's repeat to fire
@@ -212,8 +213,9 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
         warnings = (*dom.warnings, *prob.warnings)
         try:
             with limited(remaining()):
-                # Structural symmetry (orbit search) pays off for optimal search only.
-                task = _ground(dom, prob, symmetric=optimal)
+                # Structural symmetry (orbit search) pays off for optimal search
+                # only; the optimal policy builds it when it needs it (symmetric).
+                task = _ground(dom, prob, symmetric=optimal and not policy_optimal)
         except OutOfTime as e:
             _keep_if_ending(e, paused)
             return stopped("instantiation", Status.TIMEOUT, t1, warnings)
@@ -230,7 +232,9 @@ def solve(problem: PathLike | ast.Problem, domain: PathLike | ast.Domain | None 
             result = run_configuration(
                 task, search, heuristic, weight, optimal,
                 time_limit=None if time_limit is None else max(0.0, remaining()),
-                memory_limit_mb=memory_limit_mb, progress=counts)
+                memory_limit_mb=memory_limit_mb, progress=counts,
+                symmetric=(lambda: _ground(dom, prob, symmetric=True, plain=task))
+                if policy_optimal else None)
     except (OutOfTime, OutOfMemoryLimit) as e:
         status = Status.TIMEOUT if isinstance(e, OutOfTime) else Status.MEMOUT
         # What ran is known only when it returns: name what was asked for.
@@ -304,15 +308,15 @@ class _CountsSoFar:
         return {k: self.done[k] + self.current[k] for k in self.done}
 
 
-def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool):
+def _ground(dom: ast.Domain, prob: ast.Problem, symmetric: bool, plain=None):
     """The ground task; ``symmetric``: closed under the problem's structural
     symmetries and carrying them (``GroundTask.symmetry``), so that orbit A*
-    stays complete."""
+    stays complete (``plain``: the task already instantiated without them)."""
     lifted = _unit_costs_without_metric(dom, prob)
     if symmetric:
         from ocplan.search.symmetry import symmetric_instantiate
 
-        return symmetric_instantiate(lifted, prob)
+        return symmetric_instantiate(lifted, prob, plain=plain)
     from ocplan.task.instantiate import instantiate as _instantiate
 
     return _instantiate(lifted, prob)

@@ -70,11 +70,16 @@ unless an LM-cut call costs more than ``LMCUT_SLOWDOWN_LIMIT`` blind
 expansions (measured when the switch is due): then blind A* goes on uncapped.
 LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and blind A* goes on
 uncapped after it if it did not finish; ``phase_switch`` in the statistics
-says which and why; on ADL tasks A* with hmax.
+says which and why; on ADL tasks A* with hmax.  Called with ``symmetric``
+(what ``ocplan solve --optimal`` does), it first runs blind A* on the task as
+instantiated, without symmetry, for at most ``quick_blind_states`` states (a
+small task is then solved before symmetry detection, which alone takes 10-50
+ms), and only then builds the symmetric task and runs the above on it.
 """
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 from ocplan.search.budget import DEFAULT_PROGRESS_INTERVAL, Budget, ProgressCallback
 from ocplan.search.heuristics.base import INF
@@ -101,6 +106,14 @@ COSTLY_LMCUT_WORK = 15_000
 #: state), 2^17 without (plain search is slower per state).
 BLIND_REAL_STATES = 1 << 20
 BLIND_PLAIN_STATES = 1 << 17
+#: The optimal policy's look before symmetry detection: blind A* on the task
+#: as instantiated, for at most QUICK_BLIND_STATES states and at most
+#: QUICK_BLIND_WORK / operators (a blind expansion costs about one test per
+#: operator): a few to a few tens of milliseconds, about what detecting and
+#: using the symmetry costs (gripper p02: 1,830 states, 27 ms, where
+#: symmetry detection and LM-cut took 80 ms).
+QUICK_BLIND_STATES = 5_000
+QUICK_BLIND_WORK = 2_000_000
 #: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut
 #: call costs at most this many blind expansions; beyond, blind search goes on
 #: uncapped.  LM-cut has to cut the search by at least that factor to pay, and
@@ -164,13 +177,16 @@ def run_configuration(task: GroundTask, search: str | None = None,
                       heuristic: str | None = None, weight: float | None = None,
                       optimal: bool = False, time_limit: float | None = None,
                       memory_limit_mb: float | None = None,
-                      progress: ProgressCallback | None = None) -> SearchResult:
-    """Run what ``ocplan solve`` runs for these options (see the module)."""
+                      progress: ProgressCallback | None = None,
+                      symmetric: Callable[[], GroundTask] | None = None) -> SearchResult:
+    """Run what ``ocplan solve`` runs for these options (see the module);
+    ``symmetric``: for the optimal policy, how to build the task with its
+    symmetry (``solve_optimal``)."""
     limits = {"time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
               "progress": progress}
     if search is None and heuristic is None:
         if optimal:
-            return solve_optimal(task, **limits)
+            return solve_optimal(task, symmetric=symmetric, **limits)
         if weight is None:
             return solve_default(task, **limits)
     return solve_task(task, search=search or (OPTIMAL_SEARCH if optimal else DEFAULT_SEARCH),
@@ -248,10 +264,59 @@ def _lazy_default(task: GroundTask, time_limit: float | None = None,
     return _two_phases(first, second, "ff", "hadd", used)
 
 
+def quick_blind_states(task: GroundTask) -> int:
+    """The state cap of the optimal policy's blind look before symmetry."""
+    return min(QUICK_BLIND_STATES, QUICK_BLIND_WORK // max(1, len(task.operators)))
+
+
 def solve_optimal(task: GroundTask, time_limit: float | None = None,
                   memory_limit_mb: float | None = None,
                   progress: ProgressCallback | None = None,
-                  blind_states: int | None = None) -> SearchResult:
+                  blind_states: int | None = None,
+                  symmetric: Callable[[], GroundTask] | None = None) -> SearchResult:
+    """What ``ocplan solve --optimal`` runs (see the module): ``_solve_optimal``
+    on ``task``, or, given ``symmetric`` (a function building the task with its
+    structural symmetry), a quick blind look at ``task`` first."""
+    if symmetric is not None and not task.is_adl:
+        return _quick_blind_then_symmetric(task, symmetric, time_limit, memory_limit_mb,
+                                           progress, blind_states)
+    return _solve_optimal(task, time_limit, memory_limit_mb, progress, blind_states)
+
+
+def _quick_blind_then_symmetric(task: GroundTask, symmetric: Callable[[], GroundTask],
+                                time_limit: float | None, memory_limit_mb: float | None,
+                                progress: ProgressCallback | None,
+                                blind_states: int | None) -> SearchResult:
+    """Blind A* on ``task`` (no symmetry) up to ``quick_blind_states``; if that
+    does not end the search, ``_solve_optimal`` on ``symmetric()``.  The
+    statistics then describe the symmetric task (its sizes and symmetry)."""
+    start = time.perf_counter()
+    quick = run_search(task, OPTIMAL_SEARCH, "blind", None, None, time_limit, memory_limit_mb,
+                       progress, DEFAULT_PROGRESS_INTERVAL, quick_blind_states(task))
+    if quick.status is not Status.STATE_LIMIT:
+        return _one_phase(quick, "quick blind")
+    try:
+        closed = symmetric()
+    except MemoryError:
+        return _one_phase(SearchResult(Status.MEMOUT, None, quick.stats, quick.config),
+                          "quick blind")
+    used = time.perf_counter() - start
+    rest = _solve_optimal(closed, _remaining(time_limit, start), memory_limit_mb, progress,
+                          blind_states)
+    rest_phases = rest.stats.extra.get("phases")
+    result = _two_phases(quick, rest, "quick blind", rest.config.get("phase", ""),
+                         used)
+    if rest_phases:  # each of the symmetric task's phases, after the quick one
+        result.stats.extra["phases"] = [result.stats.extra["phases"][0], *rest_phases]
+    result.stats.extra.update(facts=len(closed.facts), operators=len(closed.operators),
+                              **(closed.symmetry_info or {}))
+    return result
+
+
+def _solve_optimal(task: GroundTask, time_limit: float | None = None,
+                   memory_limit_mb: float | None = None,
+                   progress: ProgressCallback | None = None,
+                   blind_states: int | None = None) -> SearchResult:
     """What ``ocplan solve --optimal`` runs: A* with LM-cut (orbit A* when the
     task carries symmetry), unless LM-cut is costly here (operators *
     h_LM-cut(init) >= COSTLY_LMCUT_WORK): then A* with a cheap heuristic

@@ -568,7 +568,8 @@ def stabiliser(task: GroundTask, symmetry: ObjectSymmetry,
 
 
 def symmetric_instantiate(domain: Domain, problem: Problem,
-                          max_group: int = DEFAULT_MAX_GROUP) -> GroundTask:
+                          max_group: int = DEFAULT_MAX_GROUP,
+                          plain: GroundTask | None = None) -> GroundTask:
     """Instantiate ``problem`` with its structural symmetries.
 
     The plain instantiation is kept, with the whole group, when it is already
@@ -581,18 +582,19 @@ def symmetric_instantiate(domain: Domain, problem: Problem,
     when the group is trivial) and ``symmetry_info`` a dict for statistics
     (``GroundTask.with_symmetry``: sizes, what was done and its seconds).  Like
     ``ocplan.task.instantiate.instantiate`` it takes the domain as the caller
-    wants costs read (api applies the metric rule)."""
+    wants costs read (api applies the metric rule); ``plain``: its task
+    instantiated already (without symmetry), not instantiated again."""
     from ocplan.pddl.ast import is_conjunction
     from ocplan.task.instantiate import instantiate
 
     t0 = time.perf_counter()
     if not (domain.is_strips() and is_conjunction(problem.goal)):
-        return instantiate(domain, problem).with_symmetry(None, {
+        return (plain or instantiate(domain, problem)).with_symmetry(None, {
             "symmetry_group": 1, "symmetry_note": "not used: ADL task (STRIPS only)"})
     group = find_object_symmetries(domain, problem, max_group)
     info = {"symmetry_group": group.size, "symmetry_full_group": group.full_group,
             "symmetry_detect_s": round(group.seconds, 6), "symmetry_note": group.note}
-    task = instantiate(domain, problem)
+    task = plain or instantiate(domain, problem)
     ground = None
     if group.size > 1:
         ground = ground_symmetry(task, group)

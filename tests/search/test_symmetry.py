@@ -238,6 +238,45 @@ def test_solve_optimal_picks_lmcut_unless_it_is_costly():
     assert r.stats.extra["lmcut_work"] < policy.COSTLY_LMCUT_WORK
 
 
+def test_a_small_task_is_solved_before_symmetry_is_looked_for():
+    """ocplan solve --optimal: blind A* on the task as instantiated first; a
+    small task ends there and its symmetry is never built."""
+    from ocplan.search import policy
+
+    dom, prob = problem("gripper/p02.pddl")  # 1,830 states: within the quick cap
+
+    def never():
+        raise AssertionError("symmetry built for a task the quick look solves")
+
+    r = policy.solve_optimal(instantiate(dom, prob), symmetric=never)
+    assert r.config["phase"] == "quick blind" and r.status is Status.SOLVED_OPTIMALLY
+    assert r.plan.cost == optimal_cost(dom, prob)
+
+
+def test_past_the_quick_look_the_symmetric_task_is_searched(monkeypatch):
+    from ocplan.search import policy
+
+    monkeypatch.setattr(policy, "QUICK_BLIND_STATES", 10)
+    dom, prob = problem("gripper/p02.pddl")
+    plain = instantiate(dom, prob)
+    built = []
+
+    def symmetric():
+        built.append(symmetric_instantiate(dom, prob, plain=plain))
+        return built[-1]
+
+    r = policy.solve_optimal(plain, symmetric=symmetric)
+    assert len(built) == 1 and r.status is Status.SOLVED_OPTIMALLY
+    assert r.plan.cost == optimal_cost(dom, prob)
+    assert r.config["phase"] == "lmcut after quick blind"
+    quick, rest = r.stats.extra["phases"]
+    assert (quick["name"], rest["name"]) == ("quick blind", "lmcut")
+    assert r.stats.expanded == quick["expanded"] + rest["expanded"]
+    # the statistics describe the task searched last: its symmetry and size
+    assert r.stats.extra["symmetry_group"] == built[0].symmetry_info["symmetry_group"] > 1
+    assert r.stats.extra["operators"] == len(built[0].operators)
+
+
 def test_the_cheap_heuristic_is_the_goal_bound_where_it_says_more_than_blind():
     from ocplan.search import policy
 

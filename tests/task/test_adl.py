@@ -162,9 +162,11 @@ def test_optimal_cost_equals_the_reference(case):
     result = solve(problem, domain, optimal=True)
     assert result.status is Status.SOLVED_OPTIMALLY
     assert result.cost == expected
-    # LM-cut needs a STRIPS ground task (a forall goal expands to a conjunction).
+    # LM-cut needs a STRIPS ground task (a forall goal expands to a conjunction):
+    # ADL tasks get hmax, STRIPS ones the STRIPS policy (these small ones end in
+    # its quick blind look).
     adl = instantiate(domain, problem).is_adl
-    assert result.config["heuristic"] == ("hmax" if adl else "lmcut")
+    assert (result.config["heuristic"] == "hmax") == adl
     ucs = solve(problem, domain, search="ucs")
     assert ucs.cost == expected
 
