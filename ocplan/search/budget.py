@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 
 from ocplan.errors import InputError
+from ocplan.search.rent import set_deadline
 from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.space import make_plan
 from ocplan.task.strips import GroundTask
@@ -82,6 +83,7 @@ class Budget:
                  max_states: int | None = None) -> None:
         self.start = time.perf_counter()
         self.deadline = self.start + time_limit if time_limit is not None else math.inf
+        set_deadline(self.deadline)  # no tree compilation past it (ocplan.search.rent)
         self.memory_limit_mb = memory_limit_mb
         self._next_memory_read = self.start
         self.max_states = max_states
@@ -125,6 +127,7 @@ def finish(task: GroundTask, budget: Budget, status: Status, op_ids: list[int] |
            expanded: int, generated: int, evaluated: int, n_states: int,
            reopened: int = 0, **extra) -> SearchResult:
     """Package a search outcome (plan from operator ids, statistics)."""
+    set_deadline(math.inf)  # the search is over: its limit binds no later tree
     stats = SearchStats(expanded=expanded, generated=generated, evaluated=evaluated,
                         reopened=reopened, search_seconds=budget.elapsed())
     stats.extra["states"] = n_states

@@ -16,6 +16,7 @@ in their initial states.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Hashable
 from time import perf_counter
 
@@ -24,6 +25,19 @@ from time import perf_counter
 # tables: the compiled tree of an 18,240-operator task is a few MiB).
 _CHOSEN: dict[Hashable, Callable] = {}
 _CHOSEN_SIZE = 4
+
+
+# The end of the running search's time budget (``perf_counter`` seconds), set
+# by ``ocplan.search.budget.Budget``: nothing is bought when its build would
+# end past it (about ``rent`` seconds from now).  A compilation cannot be
+# interrupted (the ``compile`` builtin holds off signals), so a tree started
+# just before the time limit held ``--time-limit 3`` on tetris p03 for 0.3 s
+# past the backstop timer; the cheap function answers until the end instead.
+_deadline = [math.inf]
+
+
+def set_deadline(deadline: float) -> None:
+    _deadline[0] = deadline
 
 
 def _remember(key: Hashable, fn: Callable) -> None:
@@ -97,14 +111,16 @@ def rent_or_buy(make_cheap: Callable[[], Callable], buy: Callable[[], Callable],
 
         return timing_both
 
-    def timed(x, chosen=chosen, spent=spent, cheap=cheap, perf_counter=perf_counter):
+    def timed(x, chosen=chosen, spent=spent, cheap=cheap, perf_counter=perf_counter,
+              deadline=_deadline):
         f = chosen[0]
         if f is not None:
             return f(x)
         t = perf_counter()
         out = cheap(x)
-        spent[0] += perf_counter() - t
-        if spent[0] >= rent:
+        now = perf_counter()
+        spent[0] += now - t
+        if spent[0] >= rent and now + rent < deadline[0]:
             if calibrate:
                 chosen[0] = calibrating(buy())
             else:

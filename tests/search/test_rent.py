@@ -81,3 +81,27 @@ def test_a_memo_key_chosen_before_answers_at_once():
     for i in range(rent._CHOSEN_SIZE):
         rent_or_buy(lambda: Recorder("cheap"), lambda: fast, rent=0.0, memo=("test_rent", i))(0)
     assert key not in rent._CHOSEN and key2 not in rent._CHOSEN
+
+
+def test_nothing_is_bought_that_would_be_built_past_the_search_deadline():
+    """A compilation cannot be interrupted: with the running search's deadline
+    closer than the build (about the rent), the cheap function answers on."""
+    import math
+
+    from ocplan.search.budget import Budget
+    from ocplan.search.rent import set_deadline
+
+    def answers(time_limit):
+        Budget(time_limit=time_limit)  # the running search's deadline
+        bought = []
+        f = rent_or_buy(lambda: Recorder("cheap", delay=0.002),
+                        lambda: bought.append(1) or Recorder("fast"), rent=0.05)
+        return [f(i)[0] for i in range(60)], bought
+
+    try:
+        names, bought = answers(None)  # no limit: bought once 50 ms are spent
+        assert names[-1] == "fast" and bought == [1]
+        names, bought = answers(0.06)  # the build would end past the deadline
+        assert set(names) == {"cheap"} and bought == []
+    finally:
+        set_deadline(math.inf)
