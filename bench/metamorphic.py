@@ -51,7 +51,9 @@ def _ocplan(domain: Path, problem: Path, extra: list[str], limit: float) -> dict
     stats = data.get("statistics", {})
     return {"wall": wall, "cost": data.get("cost") if data.get("optimal") else None,
             "expanded": stats.get("expanded"), "operators": stats.get("operators"),
-            "group": stats.get("symmetry_group"), "phase": (data.get("config") or {}).get("phase")}
+            # no symmetry_group: the quick blind look ended it before symmetry was built
+            "group": stats.get("symmetry_group", "-"),
+            "phase": (data.get("config") or {}).get("phase")}
 
 
 def _fast_downward(domain: Path, problem: Path, limit: float) -> dict:
