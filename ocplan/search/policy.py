@@ -110,8 +110,7 @@ BLIND_PLAIN_STATES = 1 << 17
 #: as instantiated, for at most QUICK_BLIND_STATES states and at most
 #: QUICK_BLIND_WORK / operators (a blind expansion costs about one test per
 #: operator): a few to a few tens of milliseconds, about what detecting and
-#: using the symmetry costs (gripper p02: 1,830 states, 27 ms, where
-#: symmetry detection and LM-cut took 80 ms).
+#: using the symmetry costs (bench/results/metamorphic-ipc-quick-blind.md).
 QUICK_BLIND_STATES = 5_000
 QUICK_BLIND_WORK = 2_000_000
 #: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut

@@ -31,8 +31,8 @@ _CHOSEN_SIZE = 4
 # by ``ocplan.search.budget.Budget``: nothing is bought when its build would
 # end past it (about ``rent`` seconds from now).  A compilation cannot be
 # interrupted (the ``compile`` builtin holds off signals), so a tree started
-# just before the time limit held ``--time-limit 3`` on tetris p03 for 0.3 s
-# past the backstop timer; the cheap function answers until the end instead.
+# just before the time limit would hold the limit's backstop timer past its
+# allowance (bench/results/limits.md); the cheap function answers until the end.
 _deadline = [math.inf]
 
 
