@@ -276,10 +276,16 @@ def solve_optimal(task: GroundTask, time_limit: float | None = None,
     """What ``ocplan solve --optimal`` runs (see the module): ``_solve_optimal``
     on ``task``, or, given ``symmetric`` (a function building the task with its
     structural symmetry), a quick blind look at ``task`` first."""
-    if symmetric is not None and not task.is_adl:
+    if symmetric is None:
+        return _solve_optimal(task, time_limit, memory_limit_mb, progress, blind_states)
+    if not task.is_adl:
         return _quick_blind_then_symmetric(task, symmetric, time_limit, memory_limit_mb,
                                            progress, blind_states)
-    return _solve_optimal(task, time_limit, memory_limit_mb, progress, blind_states)
+    # An ADL task gets no symmetry: symmetric() only adds why, at once.
+    task = symmetric()
+    result = _solve_optimal(task, time_limit, memory_limit_mb, progress, blind_states)
+    result.stats.extra.update(task.symmetry_info or {})
+    return result
 
 
 def _quick_blind_then_symmetric(task: GroundTask, symmetric: Callable[[], GroundTask],

@@ -167,6 +167,8 @@ def test_optimal_cost_equals_the_reference(case):
     # its quick blind look).
     adl = instantiate(domain, problem).is_adl
     assert (result.config["heuristic"] == "hmax") == adl
+    if adl:  # and the statistics say why no symmetry was used
+        assert result.statistics["symmetry_note"] == "not used: ADL task (STRIPS only)"
     ucs = solve(problem, domain, search="ucs")
     assert ucs.cost == expected
 
