@@ -148,14 +148,14 @@ def test_progress_is_reported_by_time_when_expansions_are_slow(monkeypatch):
     minutes: a check after PROGRESS_EVERY_S without a report reports."""
     from ocplan.search import budget
 
-    monkeypatch.setattr(budget, "PROGRESS_EVERY_S", 0.2)
+    monkeypatch.setattr(budget, "PROGRESS_EVERY_S", 0.5)
     calls = []
     b = budget.Budget(progress=calls.append)
     assert b.check(1, 1, 1, 1) is None and calls == []
-    time.sleep(0.25)
+    time.sleep(0.55)
     assert b.check(2, 3, 2, 2) is None
     assert [(c["expanded"], c["generated"]) for c in calls] == [(2, 3)]
-    b.check(3, 4, 3, 3)  # the next report is due 0.2 s after that one
+    b.check(3, 4, 3, 3)  # the next report is due 0.5 s after that one
     assert len(calls) == 1
 
 
