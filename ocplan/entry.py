@@ -106,21 +106,23 @@ def main(argv: list[str] | None = None) -> None:
         atexit.register(gc.freeze)
     args = sys.argv[1:] if own else list(argv)
     solving = args[:1] == ["solve"]
-    if own and solving:
+    params = read_solve_args(args[1:]) if solving else None
+    if params is None and not (own and solving):
+        from ocplan.cli import main as click_main
+
+        click_main(args)
+        return
+    if own:
         from ocplan import solve_command
 
         solve_command.OWN_PROCESS = True
-    params = read_solve_args(args[1:]) if solving else None
     if params is not None:
         from ocplan.solve_command import guarded, run_solve
 
         code = guarded(lambda: run_solve(**params))
-    else:
+    else:  # ocplan solve, read by click
         from ocplan.cli import main as click_main
 
-        if not (own and solving):
-            click_main(args)
-            return
         try:
             click_main(args)
             code = 0

@@ -308,11 +308,8 @@ def _quick_blind_then_symmetric(task: GroundTask, symmetric: Callable[[], Ground
     used = time.perf_counter() - start
     rest = _solve_optimal(closed, _remaining(time_limit, start), memory_limit_mb, progress,
                           blind_states)
-    rest_phases = rest.stats.extra.get("phases")
     result = _two_phases(quick, rest, "quick blind", rest.config.get("phase", ""),
                          used)
-    if rest_phases:  # each of the symmetric task's phases, after the quick one
-        result.stats.extra["phases"] = [result.stats.extra["phases"][0], *rest_phases]
     result.stats.extra.update(facts=len(closed.facts), operators=len(closed.operators),
                               **(closed.symmetry_info or {}))
     return result
@@ -582,7 +579,7 @@ def _two_phases(first: SearchResult, second: SearchResult, first_name: str,
     time from the policy's start (``first_seconds``: until the second phase
     began); ``phases`` says what each did, and ``<first>_phase_expanded`` and
     ``<first>_phase_seconds`` stay as the README and scripts read them.
-    ``first`` may itself be merged phases: the new phase is appended."""
+    Either may itself be merged phases: their lists are joined."""
     assert second.status is not Status.STATE_LIMIT, "a phase without a cap hit one"
     stats, done = second.stats, first.stats
     earlier = done.extra.get("phases")
@@ -595,7 +592,8 @@ def _two_phases(first: SearchResult, second: SearchResult, first_name: str,
             if key.endswith(("_phase_expanded", "_phase_seconds")):
                 stats.extra.setdefault(key, value)
         first_name = first.config.get("phase", first_name)
-    stats.extra["phases"] = [*earlier, _phase(second_name, stats, stats.search_seconds)]
+    later = stats.extra.get("phases") or [_phase(second_name, stats, stats.search_seconds)]
+    stats.extra["phases"] = [*earlier, *later]
     stats.expanded += done.expanded
     stats.generated += done.generated
     stats.evaluated += done.evaluated
