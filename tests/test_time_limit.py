@@ -169,21 +169,33 @@ def test_the_timer_never_interrupts_its_own_exit():
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
 
 
-def test_instantiation_stops_at_the_memory_limit():
+def test_instantiation_stops_at_the_memory_limit(tmp_path):
     """--memory-limit holds in instantiation as in the search: MEMOUT (exit 21),
-    stopped where it was, long before the grounding would end."""
-    from ocplan.search.budget import peak_rss_mb
+    stopped where it was, long before the grounding would end.  In a fresh
+    process: the peak is the process's, and in this one earlier tests may
+    have freed hundreds of MB below it, which the grounding would first fill
+    (a table doubling there once overshot the bound by 13 MB)."""
+    import json
+    import subprocess
 
-    domain = parse_domain(DOMAIN)
-    problem = parse_problem(big_problem(), "p", domain)
-    limit = peak_rss_mb() + 60
-    t = time.perf_counter()
-    result = solve(problem, domain, memory_limit_mb=limit)
-    assert time.perf_counter() - t < 20
-    assert result.status is Status.MEMOUT and result.plan is None
-    assert result.statistics["stopped_in"] == "instantiation"
-    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
-    assert peak_rss_mb() < limit + 100  # stopped within a few ticks of the limit
+    problem = big_problem_file(tmp_path)
+    code = ("import json, signal, sys, time\n"
+            "from ocplan.api import solve\n"
+            "from ocplan.search.budget import peak_rss_mb\n"
+            "limit = peak_rss_mb() + 60\n"
+            "t = time.perf_counter()\n"
+            "result = solve(sys.argv[1], memory_limit_mb=limit)\n"
+            "print(json.dumps([time.perf_counter() - t, result.status.value,\n"
+            "                  result.plan is None, result.statistics['stopped_in'],\n"
+            "                  signal.getitimer(signal.ITIMER_REAL), peak_rss_mb(), limit]))\n")
+    run = subprocess.run([sys.executable, "-c", code, str(problem)],
+                         capture_output=True, text=True, timeout=120)
+    seconds, status, no_plan, stopped_in, timer, peak, limit = json.loads(run.stdout)
+    assert seconds < 20
+    assert status == Status.MEMOUT.value and no_plan
+    assert stopped_in == "instantiation"
+    assert tuple(timer) == (0.0, 0.0)
+    assert peak < limit + 100  # stopped within a few ticks of the limit
 
 
 @pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX resource limits")
