@@ -236,6 +236,55 @@ def test_bucket_hadd_equals_the_heap_hadd(seed, costs):
             assert not preferred
 
 
+@pytest.mark.parametrize("seed", [1, 4, 6, 7, 8, 9, 10, 13, 17, 19])
+@pytest.mark.parametrize("queue", ["fifo", "lifo", "heap"])
+def test_explorations_behind_the_dead_end_memory_equal_the_reference(seed, queue, monkeypatch):
+    """hadd and hFF's relaxed plans through ``sum_exploration`` (which
+    remembers relaxed dead ends) equal the same exploration without a memory
+    on every state, in a shuffled order twice over, with memories of 1 and 32
+    fixpoints, and hadd equals the reference exploration's; and the memory
+    does answer some dead ends."""
+    import random
+
+    from ocplan.search.heuristics import base
+    from ocplan.search.heuristics import dijkstra as dj
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
+    from search_dijkstra_reference import heap_exploration
+
+    task = random_task(seed, n_facts=9, n_ops=12)
+    if queue == "heap":
+        task = task.replace(operators=tuple(o.replace(cost=o.cost * 300)
+                                            for o in task.operators))
+    rt = RelaxedTask(task)
+    assert dj.small_costs(rt) == (queue != "heap")
+    gm = task.goal_mask
+    states = [s for s in range(1 << 9) if (s & gm) != gm]
+    random.Random(seed).shuffle(states)
+    calls = []
+    original = base.DeadEndMemory.knows
+
+    def counted(self, state):
+        known = original(self, state)
+        calls.append(known)
+        return known
+
+    monkeypatch.setattr(base.DeadEndMemory, "knows", counted)
+    lifo = queue == "lifo"
+    reference = heap_exploration(rt, dj.hadd_value, "sum", False)
+    for finish in (dj.hadd_value, dj.relaxed_plan):
+        monkeypatch.setattr(base, "DEAD_END_MEMORY", 0)
+        plain = dj.sum_exploration(rt, finish, lifo=lifo)
+        for size in (1, 32):
+            monkeypatch.setattr(base, "DEAD_END_MEMORY", size)
+            fast = dj.sum_exploration(rt, finish, lifo=lifo)
+            for s in states + states:
+                got = fast(s)
+                assert got == plain(s), s
+                if finish is dj.hadd_value:
+                    assert got == reference(s), s
+    assert any(calls)
+
+
 @pytest.mark.parametrize("seed", range(30))
 @pytest.mark.parametrize("scale", ["times300", "random"])
 def test_specialised_heap_loops_equal_the_shared_one(seed, scale):
@@ -289,10 +338,61 @@ def test_pending_list_layers_equal_the_compiled_steps_and_the_operator_masks(see
     for s in range(1 << 9):
         if (s & gm) != gm:
             expected = pending(s)
-            unreachable += expected is None
+            assert masks(s) == expected  # both up to the goals or to the fixpoint
+            if (expected[-1] & gm) != gm:
+                unreachable += 1
+                assert expected[-1] == (expected[-1] | _closure(task, s))  # a fixpoint
+                expected = None
             assert compiled(s) == expected
-            assert masks(s) == expected
     assert unreachable < (1 << 9)  # some states reach the goals
+
+
+def _closure(task, s):
+    """The relaxed closure of s, operator by operator (no layers)."""
+    while True:
+        n = s
+        for pm, am in zip(task.pre_mask, task.add_mask):
+            if (s & pm) == pm:
+                n |= am
+        if n == s:
+            return s
+        s = n
+
+
+# Seeds whose 12-operator random tasks have both relaxed dead ends and states
+# that reach the goals.
+@pytest.mark.parametrize("seed", [1, 4, 6, 7, 8, 9, 10, 13, 17, 19])
+def test_remembered_dead_ends_are_exactly_the_relaxed_dead_ends(seed):
+    """The dead-end memory answers None exactly for the states whose relaxed
+    closure lacks a goal, in any order of states and with any memory size, and
+    it does answer some of them without layering."""
+    import random
+
+    from ocplan.search.heuristics.layers import relaxed_layers_function, remember_dead_ends
+    from ocplan.search.heuristics.relaxed_task import RelaxedTask
+
+    task = random_task(seed, n_facts=9, n_ops=12)
+    rt = RelaxedTask(task)
+    gm = task.goal_mask
+    states = [s for s in range(1 << 9) if (s & gm) != gm]
+    random.Random(seed).shuffle(states)
+    dead = {s for s in states if (_closure(task, s) & gm) != gm}
+    assert dead and len(dead) < len(states)
+    for size in (1, 4, 32):
+        calls = []
+        pending = relaxed_layers_function(task, rt)
+
+        def counted(s, pending=pending, calls=calls):
+            calls.append(s)
+            return pending(s)
+
+        layered = remember_dead_ends(counted, gm, size)
+        for s in states + states:
+            out = layered(s)
+            assert (out is None) == (s in dead), s
+            if out is not None:
+                assert out == pending(s)
+        assert len(calls) < 2 * len(states)  # remembered, not layered again
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -312,7 +412,8 @@ def test_timed_layer_builder_gives_the_same_layers_in_every_mode(seed, monkeypat
         monkeypatch.setattr(layers, "TREE_BUILD_SECONDS_PER_LITERAL", estimate)
         timed = layer_builder(task, rt)
         for s in states + states:
-            assert timed(s) == pending(s)
+            expected = pending(s)
+            assert timed(s) == (expected if (expected[-1] & gm) == gm else None)
 
 
 @pytest.mark.parametrize("seed", range(10))

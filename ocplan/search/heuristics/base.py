@@ -40,6 +40,43 @@ class Heuristic:
         return f"<heuristic {self.name}>"
 
 
+# Relaxed dead ends whose fixpoints a relaxation remembers (0: none).
+DEAD_END_MEMORY = 32
+
+
+class DeadEndMemory:
+    """The relaxed fixpoints of the last ``size`` relaxed dead ends (default
+    ``DEAD_END_MEMORY``), for the layers (``heuristics.layers``) and the
+    Dijkstra explorations (``heuristics.dijkstra``).
+
+    A fixpoint F of a dead end lacks a goal and is closed under the relaxed
+    operators, so every state s within it (``s & ~F == 0``) has its relaxed
+    closure within F: a dead end too, known for one big-int test instead of an
+    exploration to the fixpoint.  A search's dead ends come from a few regions
+    (floortile p01: 32 fixpoints answer 84 % of its 234,000 dead ends at about
+    20 tests per state), so they are tried most recently used first."""
+
+    def __init__(self, size: int | None = None) -> None:
+        self.size = DEAD_END_MEMORY if size is None else size
+        self.outside: list[int] = []  # ~F per fixpoint, most recently used first
+
+    def knows(self, state: int) -> bool:
+        """Whether ``state`` lies within a remembered fixpoint."""
+        outside = self.outside
+        for i, out in enumerate(outside):
+            if not state & out:
+                if i:
+                    outside.insert(0, outside.pop(i))
+                return True
+        return False
+
+    def remember(self, fixpoint: int) -> None:
+        if self.size:
+            self.outside.insert(0, ~fixpoint)
+            if len(self.outside) > self.size:
+                self.outside.pop()
+
+
 def relaxed_view(task: GroundTask) -> tuple[GroundTask, list[int] | None]:
     """The delete relaxation's view of an ADL task as a STRIPS task, and per
     view operator the task operator it belongs to (-1: an axiom); for a STRIPS

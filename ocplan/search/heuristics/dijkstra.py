@@ -36,7 +36,7 @@ from __future__ import annotations
 
 from heapq import heappop, heappush
 
-from ocplan.search.heuristics.base import INF
+from ocplan.search.heuristics.base import INF, DeadEndMemory
 from ocplan.search.heuristics.relaxed_task import RelaxedTask, extract_plan
 
 # The bucket queue is used when operator costs are at most BUCKET_MAX_COST
@@ -92,15 +92,46 @@ def small_costs(rt: RelaxedTask) -> bool:
 def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, lifo: bool = False):
     """The exploration for sums (hadd, hFF's best supporters): the bucket queue
     where ``small_costs``, else the heap (``heap_sum_exploration``).
-    ``lifo``: facts of equal cost leave the bucket queue last in, first out."""
+    ``lifo``: facts of equal cost leave the bucket queue last in, first out.
+    Behind a ``DeadEndMemory``: an exploration that misses a goal has reached
+    the relaxed fixpoint, remembered; states within it are answered at once."""
+    memory = DeadEndMemory()
+    unreachable = finish.unreachable
+
+    def dead(dist):
+        reached = 0
+        for f, d in enumerate(dist):
+            if d != INF:
+                reached |= 1 << f
+        memory.remember(reached)
+        return unreachable
+
     if small_costs(rt):
-        return bucket_exploration(rt, finish, lifo)
-    return heap_sum_exploration(rt, finish, supporters)
+        explore = bucket_exploration(rt, finish, lifo, dead)
+    else:
+        explore = heap_sum_exploration(rt, finish, supporters, dead)
+    if not rt.goals or not memory.size:
+        return explore
+
+    def remembering(state, explore=explore, knows=memory.knows, unreachable=unreachable):
+        if knows(state):
+            return unreachable
+        return explore(state)
+
+    return remembering
 
 
-def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
+def _unreachable(finish):
+    """``dead(dist)`` without a memory: the result with an unreachable goal."""
+    unreachable = finish.unreachable
+    return lambda dist: unreachable
+
+
+def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, dead=None):
     """``state -> finish(...)`` by Dijkstra for sums on a heap; ``supporters``:
-    record each fact's best supporter in ``sup`` (for relaxed plans)."""
+    record each fact's best supporter in ``sup`` (for relaxed plans);
+    ``dead(dist)``: the answer when a goal is unreachable (``sum_exploration``)."""
+    dead = dead or _unreachable(finish)
     # Own loop, measured to pay: with large costs packed counters become
     # multi-digit ints; separate sum and count lists keep every int small.
     goals, n_goals = rt.goals, len(rt.goals)
@@ -113,7 +144,7 @@ def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
                 no_pre=rt.no_pre, is_goal=rt.is_goal, goals=goals, n_goals=n_goals,
                 sup=[-1] * rt.n_facts, record=supporters, shift=rt.shift,
                 fmask=rt.fact_mask, heappush=heappush, heappop=heappop,
-                finish=finish, unreachable=finish.unreachable):
+                finish=finish, dead=dead):
         facts = decode(state)
         dist = inf_dist[:]
         left = pre_count[:]
@@ -156,7 +187,7 @@ def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True):
                                 sup[a] = o
                             heappush(heap, (oc << shift) | a)
         if todo:
-            return unreachable
+            return dead(dist)
         return finish(goals, sup, pre, costs, dist)
 
     return explore
@@ -249,7 +280,7 @@ def overflow_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list,
     return todo
 
 
-def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False):
+def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False, dead=None):
     """``state -> finish(...)`` by Dijkstra for sums on a bucket queue (one
     list per integer cost below ``BUCKET_LIMIT``, kept between calls), best
     supporters recorded.  Costs from ``BUCKET_LIMIT`` on go to a heap of
@@ -259,12 +290,13 @@ def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False):
     first out (as Fast Downward's bucket queue): the hadd values are the same,
     the best supporters among those of equal cost differ, and so do the
     relaxed plans; the lama search's hFF uses ``lifo``
-    (``ocplan.search.registry``)."""
+    (``ocplan.search.registry``).  ``dead`` as ``heap_sum_exploration``'s."""
     goals, n_goals = rt.goals, len(rt.goals)
     if not n_goals:
         return _constant(finish.empty)
+    dead = dead or _unreachable(finish)
     if lifo:
-        return _lifo_bucket_exploration(rt, finish)
+        return _lifo_bucket_exploration(rt, finish, dead)
     cbits = rt.count_bits
 
     def explore(state, decode=rt.decode, inf_dist=[INF] * rt.n_facts,
@@ -274,7 +306,7 @@ def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False):
                 n_goals=n_goals, sup=[-1] * rt.n_facts,
                 bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
                 shift=rt.shift, rt=rt, overflow_phase=overflow_phase, heappush=heappush,
-                finish=finish, unreachable=finish.unreachable):
+                finish=finish, dead=dead):
         facts = decode(state)
         dist = inf_dist[:]
         packed = packed0[:]
@@ -326,13 +358,13 @@ def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False):
         if overflow and todo:  # costs >= limit: on a heap
             todo = overflow_phase(rt, overflow, todo, dist, packed, sup)
         if todo:
-            return unreachable
+            return dead(dist)
         return finish(goals, sup, pre, costs, dist)
 
     return explore
 
 
-def _lifo_bucket_exploration(rt: RelaxedTask, finish):
+def _lifo_bucket_exploration(rt: RelaxedTask, finish, dead):
     """``bucket_exploration`` with last in, first out buckets."""
     # Own loop: the other one iterates over a bucket, this one pops from it;
     # one shared loop would test the order per fact.
@@ -346,7 +378,7 @@ def _lifo_bucket_exploration(rt: RelaxedTask, finish):
                 n_goals=n_goals, sup=[-1] * rt.n_facts,
                 bk=[[] for _ in range(BUCKET_LIMIT)], limit=BUCKET_LIMIT,
                 shift=rt.shift, rt=rt, overflow_phase=overflow_phase, heappush=heappush,
-                finish=finish, unreachable=finish.unreachable):
+                finish=finish, dead=dead):
         facts = decode(state)
         dist = inf_dist[:]
         packed = packed0[:]
@@ -401,7 +433,7 @@ def _lifo_bucket_exploration(rt: RelaxedTask, finish):
         if overflow and todo:  # costs >= limit: on a heap
             todo = overflow_phase(rt, overflow, todo, dist, packed, sup)
         if todo:
-            return unreachable
+            return dead(dist)
         return finish(goals, sup, pre, costs, dist)
 
     return explore

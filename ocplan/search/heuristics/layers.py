@@ -19,7 +19,7 @@ the tree (``ocplan.search.rent``).
 from __future__ import annotations
 
 from ocplan.search.decision_tree import compile_tree
-from ocplan.search.heuristics.base import INF
+from ocplan.search.heuristics.base import INF, DeadEndMemory
 from ocplan.search.heuristics.relaxed_task import RelaxedTask
 from ocplan.search.rent import rent_or_buy
 from ocplan.task.strips import GroundTask, bits
@@ -112,7 +112,9 @@ def relaxed_step_function(task: GroundTask, rt: RelaxedTask, compile_after: int 
 
 def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
     """``layers(state)``: the relaxed layers R0 = state, R1, ... up to the
-    first one holding the goal mask, or None when the goals are unreachable.
+    first one holding the goal mask; when the goals are unreachable, up to the
+    fixpoint (the last layer then lacks a goal: ``layer_builder`` turns that
+    into None).
 
     Without a tree: an operator joins a pending list when its filed fact is
     reached and leaves it once it fires, so each layer checks only operators
@@ -139,7 +141,7 @@ def relaxed_layers_function(task: GroundTask, rt: RelaxedTask):
             pending = still
             n = r | a
             if n == r:
-                return None
+                return out  # the fixpoint: the goals are unreachable
             out.append(n)
             if (n & gm) == gm:
                 return out
@@ -198,7 +200,7 @@ def operator_mask_layers_function(task: GroundTask, rt: RelaxedTask):
                 else:
                     keep(f)
             if not a:
-                return None
+                return out  # the fixpoint: the goals are unreachable
             r |= a
             out.append(r)
             missing = still
@@ -208,10 +210,11 @@ def operator_mask_layers_function(task: GroundTask, rt: RelaxedTask):
 
 
 def layer_builder(task: GroundTask, rt: RelaxedTask, compile_after: int | None = None):
-    """``layers(state)``: the relaxed layers (as ``relaxed_layers_function``),
-    by whichever of the pending lists, the operator masks and the compiled
-    relaxed step is fastest on this task (the same layers every way; only the
-    speed differs).
+    """``layers(state)``: the relaxed layers up to the first one holding the
+    goals, or None when they are unreachable, by whichever of the pending
+    lists, the operator masks and the compiled relaxed step is fastest on this
+    task (the same layers every way; only the speed differs), behind a memory
+    of recent relaxed dead ends (``remember_dead_ends``).
 
     The pending lists and the operator masks take milliseconds to set up, the
     tree must be compiled first.  So (``ocplan.search.rent``): the first two
@@ -233,7 +236,7 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, compile_after: int | None =
             while (r & gm) != gm:
                 n = r | step(r)
                 if n == r:
-                    return None
+                    return out  # the fixpoint: the goals are unreachable
                 out.append(n)
                 r = n
             return out
@@ -252,8 +255,28 @@ def layer_builder(task: GroundTask, rt: RelaxedTask, compile_after: int | None =
                            lambda: operator_mask_layers_function(task, rt), 0.0,
                            calibrate=CALIBRATION_STATES, memo=("untreed",) + memo)
 
-    return rent_or_buy(untreed, tree_layers, rent, calibrate=CALIBRATION_STATES,
-                       compile_after=compile_after, memo=memo)
+    return remember_dead_ends(rent_or_buy(untreed, tree_layers, rent,
+                                          calibrate=CALIBRATION_STATES,
+                                          compile_after=compile_after, memo=memo), gm)
+
+
+def remember_dead_ends(layers, gm: int, size: int | None = None):
+    """``layers`` (layers up to the goals or to the fixpoint) as None for the
+    states whose goals are relaxed-unreachable, with a ``DeadEndMemory`` of
+    ``size`` fixpoints in front."""
+    memory = DeadEndMemory(size)
+
+    def layered(state, layers=layers, gm=gm, knows=memory.knows, remember=memory.remember):
+        if knows(state):
+            return None
+        out = layers(state)
+        last = out[-1]
+        if (last & gm) != gm:
+            remember(last)
+            return None
+        return out
+
+    return layered
 
 
 def hmax_layers_function(task: GroundTask, rt: RelaxedTask):
