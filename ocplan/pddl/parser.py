@@ -222,6 +222,36 @@ class _Scope:
             terms.append(term)
         return ast.Atom(pred, tuple(terms), node.span)
 
+    def init_fact(self, node: SExpr, derived: set[str]) -> tuple[ast.Atom, tuple] | None:
+        """An init fact written the usual way, ``(pred obj ...)`` with a declared,
+        non-derived predicate over declared objects of fitting types, checked
+        in one pass (problem files hold tens of thousands): the atom and its
+        key ``(pred, obj, ...)``.  None for anything else, which ``literal``
+        then reads with its messages."""
+        if self.lenient or not isinstance(node, SList):
+            return None
+        items = node.items
+        if not items or not isinstance(items[0], Token):
+            return None
+        pred = items[0].text
+        decl = self.predicates.get(pred)
+        if (decl is None or len(items) - 1 != len(decl.params) or pred in derived
+                or pred in _NUMERIC or pred in _CONNECTIVES or pred == "when"):
+            return None
+        objects, compatible = self.objects, self.compatible
+        terms = []
+        key = [pred]
+        for tok, param in zip(items[1:], decl.params):
+            if not isinstance(tok, Token):
+                return None
+            name = tok.text
+            types = objects.get(name)
+            if types is None or not compatible(types, param.types):
+                return None
+            terms.append(ast.Constant(name, tok.span))
+            key.append(name)
+        return ast.Atom(pred, tuple(terms), node.span), tuple(key)
+
     def literal(self, node: SExpr, context: str) -> ast.Atom | ast.Not:
         """``(pred ...)`` or ``(not (pred ...))``: an effect or an init fact."""
         head = _head(node)
@@ -768,26 +798,31 @@ def parse_problem(text: str, source: str = "<string>",
     derived = {a.predicate for a in domain.axioms} if domain is not None else set()
     init: list[ast.Atom] = []
     values: dict[ast.Atom, ast.FunctionValue] = {}
-    seen_atoms = set()
+    seen_atoms = set()  # (pred, obj, ...) of the facts so far
     for node in init_nodes:
-        if _head(node) == "=":
-            value = _init_function(node, ctx, domain, scope)
-            if value is not None:
-                if value.term in values and values[value.term].value != value.value:
-                    raise PDDLSemanticError(f"{ctx}, :init: {value.term} is given two values",
-                                            node.span)
-                values[value.term] = value
-            continue
-        lit = scope.literal(node, f"{ctx}, :init")
-        if isinstance(lit, ast.Not):
-            continue  # closed world: a negative initial literal says nothing new
-        if lit.predicate == "=":
-            raise PDDLSemanticError(f"{ctx}, :init: '=' is not a fact", node.span)
-        if lit.predicate in derived:
-            raise PDDLSemanticError(f"{ctx}, :init: {lit.predicate!r} is a derived predicate; "
-                                    f"its rules decide where it holds", node.span)
-        if lit not in seen_atoms:
-            seen_atoms.add(lit)
+        fast = scope.init_fact(node, derived)
+        if fast is not None:
+            lit, key = fast
+        else:
+            if _head(node) == "=":
+                value = _init_function(node, ctx, domain, scope)
+                if value is not None:
+                    if value.term in values and values[value.term].value != value.value:
+                        raise PDDLSemanticError(f"{ctx}, :init: {value.term} is given two "
+                                                f"values", node.span)
+                    values[value.term] = value
+                continue
+            lit = scope.literal(node, f"{ctx}, :init")
+            if isinstance(lit, ast.Not):
+                continue  # closed world: a negative initial literal says nothing new
+            if lit.predicate == "=":
+                raise PDDLSemanticError(f"{ctx}, :init: '=' is not a fact", node.span)
+            if lit.predicate in derived:
+                raise PDDLSemanticError(f"{ctx}, :init: {lit.predicate!r} is a derived "
+                                        f"predicate; its rules decide where it holds", node.span)
+            key = (lit.predicate, *(t.name for t in lit.args))
+        if key not in seen_atoms:
+            seen_atoms.add(key)
             init.append(lit)
     goal = scope.condition(goal_node, f"{ctx}, :goal")
     objs = tuple({o.name: o for o in objects}.values())

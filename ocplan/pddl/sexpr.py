@@ -83,6 +83,11 @@ def render(node: SExpr, limit: int | None = None) -> str:
 _TOKEN = re.compile(r"[()]|;.*|[^\s();][^\s();?]*")
 
 
+# An ASCII character that is neither printable nor whitespace (str.isspace):
+# a line without one has only printable words.
+_ODD_ASCII = re.compile(r"[^\x09-\x0d\x1c-\x7e]").search
+
+
 def read(text: str, source: str = "<string>") -> list[SExpr]:
     """Parse ``text`` into its top-level s-expressions.
 
@@ -96,6 +101,11 @@ def read(text: str, source: str = "<string>") -> list[SExpr]:
     items = top
     finditer = _TOKEN.finditer
     for line, text_line in enumerate(text.split("\n"), 1):
+        # A line of printable ASCII and whitespace (most) is lower-cased and
+        # checked at once; the others token by token, as they were written.
+        plain = text_line.isascii() and not _ODD_ASCII(text_line)
+        if plain:
+            text_line = text_line.lower()
         for m in finditer(text_line):
             word = m.group()
             c = word[0]
@@ -114,10 +124,12 @@ def read(text: str, source: str = "<string>") -> list[SExpr]:
                 items = stack[-1][1] if stack else top
                 items.append(SList(tuple(done), span))
             elif c != ";":
-                if not word.isprintable():
-                    raise PDDLSyntaxError(f"unexpected character {word!r}",
-                                          Span(source, line, m.start() + 1))
-                items.append(Token(word.lower(), Span(source, line, m.start() + 1)))
+                if not plain:
+                    if not word.isprintable():
+                        raise PDDLSyntaxError(f"unexpected character {word!r}",
+                                              Span(source, line, m.start() + 1))
+                    word = word.lower()
+                items.append(Token(word, Span(source, line, m.start() + 1)))
     if stack:
         raise PDDLSyntaxError("unbalanced parentheses: this '(' is never closed", stack[-1][0])
     return top

@@ -275,3 +275,33 @@ def test_adl_benchmarks_round_trip_through_the_writer(adl_dir):
         assert again == domain, folder.name
         problem = parse_problem_file(folder / "p01.pddl", domain)
         assert parse_problem(write_problem(problem), "again.pddl", again) == problem, folder.name
+
+
+def test_the_init_fast_path_reads_what_the_general_path_reads(ipc_dir, monkeypatch):
+    """Init facts read in one pass (``_Scope.init_fact``) are the atoms, spans,
+    order and duplicates removal that ``_Scope.literal`` gives every fact when
+    the fast path is switched off; on every shared IPC problem, and on one with
+    duplicates, negative literals and a fact the fast path leaves to literal."""
+    from ocplan.pddl import parser
+
+    def init_with_spans(p):
+        return [(a, a.span, tuple(t.span for t in a.args)) for a in p.init]
+
+    extra = PROBLEM.replace("(:init", "(:init (not (on a b)) (clear a) (clear a)")
+    fast = []
+    for dom_file in sorted(glob.glob(str(ipc_dir / "*" / "domain.pddl"))):
+        d = parse_domain_file(dom_file)
+        for prob_file in sorted(glob.glob(dom_file.replace("domain.pddl", "p*.pddl")))[:2]:
+            fast.append(init_with_spans(parse_problem_file(prob_file, d)))
+    d = parse_domain(DOMAIN)
+    fast.append(init_with_spans(parse_problem(extra, "x", d)))
+    monkeypatch.setattr(parser._Scope, "init_fact", lambda self, node, derived: None)
+    slow = []
+    for dom_file in sorted(glob.glob(str(ipc_dir / "*" / "domain.pddl"))):
+        dd = parse_domain_file(dom_file)
+        for prob_file in sorted(glob.glob(dom_file.replace("domain.pddl", "p*.pddl")))[:2]:
+            slow.append(init_with_spans(parse_problem_file(prob_file, dd)))
+    slow.append(init_with_spans(parse_problem(extra, "x", d)))
+    assert fast == slow
+    assert sum(map(len, fast)) > 1000
+    assert [a for a, _, _ in fast[-1]].count(ast.Atom("clear", (ast.Constant("a"),))) == 1
