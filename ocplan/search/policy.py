@@ -113,6 +113,16 @@ BLIND_PLAIN_STATES = 1 << 17
 #: using the symmetry costs (bench/results/metamorphic-ipc-quick-blind.md).
 QUICK_BLIND_STATES = 5_000
 QUICK_BLIND_WORK = 2_000_000
+#: Whether the optimal policy's cheap heuristic may be the goal patterns
+#: (``cheap_optimal_heuristic``).  Off: on 5-block hybrid stacking they cut
+#: the expansions 2.6-3.1x and the time about 2x where the cheap phase
+#: finishes (seeds 0, 1, 8: 5.1 -> 2.8 s, 2.3 -> 1.2 s, 7.2 -> 3.1 s), but
+#: their dearer expansions bring
+#: the LM-cut switch's cost ratio under LMCUT_SLOWDOWN_LIMIT on six seeds of
+#: ten, whose LM-cut trials then cost more than they save (median 30.7 -> 30.4 s,
+#: seed 4 30.8 -> 44.4 s; bench/results/stacking-optimal-b5-goalpdb.md).  The
+#: switch needs a better rule first.
+GOAL_PATTERNS = False
 #: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut
 #: call costs at most this many blind expansions; beyond, blind search goes on
 #: uncapped.  LM-cut has to cut the search by at least that factor to pay, and
@@ -396,16 +406,26 @@ def _solve_optimal(task: GroundTask, time_limit: float | None = None,
 
 
 def cheap_optimal_heuristic(task: GroundTask) -> str:
-    """The optimal policy's heuristic where LM-cut is costly: the goal bound
-    (``ocplan.search.heuristics.goalbound``) when it says more than blind in
-    the initial state, else blind, whose A* is breadth-first search without a
-    heap when the task has no symmetry.  Measured (plain A*, 30 s): driverlog
-    p03 9.5 s blind against 0.12 s, visitall p03 timeout against 0.004 s,
-    5-block hybrid stacking (orbit A*) 795,659 expansions against 116,612;
-    where it prunes nothing it costs about 1.8x per state (gripper p03)."""
+    """The optimal policy's heuristic where LM-cut is costly: of blind, the
+    goal bound (``ocplan.search.heuristics.goalbound``) and, with
+    ``GOAL_PATTERNS``, the goal patterns (``goalpdb``, STRIPS only), the one
+    saying most in the initial state, the cheaper on ties (blind, whose A* is
+    breadth-first search without a heap when the task has no symmetry, then
+    the bound).  Measured (plain A*, 30 s):
+    driverlog p03 9.5 s blind against 0.12 s with the bound, visitall p03
+    timeout against 0.004 s, 5-block hybrid stacking (orbit A*) 795,659
+    expansions against 116,612; where it prunes nothing the bound costs about
+    1.8x per state (gripper p03)."""
     bound = make_heuristic("goalbound", task)
     # blind's value off the goal is the cheapest cost (0 in a goal state, as the bound's)
-    return "goalbound" if bound(task.init) > bound.min_cost else "blind"
+    name, best = "blind", bound.min_cost
+    if bound(task.init) > best:
+        name, best = "goalbound", bound(task.init)
+    if not task.is_adl and GOAL_PATTERNS:
+        patterns = make_heuristic("goalpdb", task)
+        if patterns(task.init) > best:
+            name = "goalpdb"
+    return name
 
 
 def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,

@@ -23,6 +23,7 @@ from ocplan.search.heuristics import (
     HMaxHeuristic, LMCutHeuristic,
 )
 from ocplan.search.heuristics.goalbound import GoalBoundHeuristic
+from ocplan.search.heuristics.goalpdb import GoalPatternHeuristic
 from ocplan.search.heuristics.landmarks import LandmarkCountHeuristic
 from ocplan.search.result import SearchResult, SearchStats, Status
 from ocplan.search.successors import SuccessorGenerator
@@ -84,6 +85,8 @@ HEURISTICS: dict[str, HeuristicSpec] = {
         HeuristicSpec("goalcount", GoalCountHeuristic, "number of unsatisfied goal literals"),
         HeuristicSpec("goalbound", GoalBoundHeuristic,
                       "unsatisfied goals over the most one operator satisfies, admissible"),
+        HeuristicSpec("goalpdb", GoalPatternHeuristic,
+                      "pattern databases over groups of goals, added up, admissible"),
         HeuristicSpec("hmax", HMaxHeuristic, "max cost of a goal in the delete relaxation"),
         HeuristicSpec("hadd", HAddHeuristic, "sum of goal costs in the delete relaxation"),
         HeuristicSpec("hff", HFFHeuristic, "cost of a relaxed plan (FF), preferred operators"),

@@ -196,8 +196,10 @@ def test_bad_arguments_raise_input_error(kwargs, words):
 
 def test_registry_tables_name_what_users_type():
     assert set(SEARCHES) == {"astar", "wastar", "gbfs", "lazy_gbfs", "lama", "bfs", "ucs"}
-    assert set(HEURISTICS) == {"blind", "goalcount", "goalbound", "hmax", "hadd", "hff", "lmcut", "lmcount"}
+    assert set(HEURISTICS) == {"blind", "goalcount", "goalbound", "goalpdb", "hmax", "hadd",
+                               "hff", "lmcut", "lmcount"}
     assert HEURISTICS["lmcut"].admissible and not HEURISTICS["hff"].admissible
+    assert HEURISTICS["goalpdb"].admissible
     assert HEURISTICS["hff"].preferred_operators
 
 
