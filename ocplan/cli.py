@@ -128,8 +128,8 @@ def generate_stacking(blocks: int, seed: int, encoding: str, orientations: str |
               help="astar, wastar, gbfs, lazy_gbfs, lama (lazy GBFS alternating hFF and landmark "
                    "counts), bfs or ucs (default lazy_gbfs; astar with --optimal).")
 @click.option("--heuristic", "-H", default=None,
-              help="blind, goalcount, goalbound, hmax, hadd, hff, lmcut or lmcount (default hff; "
-                   "lmcut with --optimal).")
+              help="blind, goalcount, goalbound, goalpdb, hmax, hadd, hff, lmcut or lmcount "
+                   "(default hff; lmcut with --optimal).")
 @click.option("--optimal", is_flag=True,
               help="Prove optimality: A* with symmetry reduction and LM-cut (the goal bound or "
                    "blind first where LM-cut is costly).")

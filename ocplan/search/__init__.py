@@ -6,7 +6,7 @@
     result.status, result.plan.cost, result.stats.expanded
 
 Searches: lazy_gbfs (default), gbfs, astar, wastar, bfs, ucs.
-Heuristics: blind, goalcount, goalbound, hmax, hadd, hff, lmcut, lmcount.
+Heuristics: blind, goalcount, goalbound, goalpdb, hmax, hadd, hff, lmcut, lmcount.
 The package's modules, one line each: README.md in this folder; policy.py
 decides what ``ocplan solve`` runs (the default and the --optimal policy).
 """
