@@ -117,11 +117,11 @@ QUICK_BLIND_WORK = 2_000_000
 #: (``cheap_optimal_heuristic``).  Off: on 5-block hybrid stacking they cut
 #: the expansions 2.6-3.1x and the time about 2x where the cheap phase
 #: finishes (seeds 0, 1, 8: 5.1 -> 2.8 s, 2.3 -> 1.2 s, 7.2 -> 3.1 s), but
-#: their dearer expansions bring
-#: the LM-cut switch's cost ratio under LMCUT_SLOWDOWN_LIMIT on six seeds of
-#: ten, whose LM-cut trials then cost more than they save (median 30.7 -> 30.4 s,
-#: seed 4 30.8 -> 44.4 s; bench/results/stacking-optimal-b5-goalpdb.md).  The
-#: switch needs a better rule first.
+#: their dearer expansions bring the LM-cut switch's cost ratio under
+#: LMCUT_SLOWDOWN_LIMIT on six seeds of ten, whose LM-cut trials then cost
+#: more than they save (median 30.7 -> 30.4 s, seed 4 30.8 -> 44.4 s;
+#: bench/results/stacking-optimal-b5-goalpdb.md).  The switch needs a better
+#: rule first.
 GOAL_PATTERNS = False
 #: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut
 #: call costs at most this many blind expansions; beyond, blind search goes on
