@@ -80,7 +80,8 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
             limit = check(expanded, generated, evaluated, len(states))
             if limit is not None:
                 return finish(task, budget, limit, None, expanded, generated, evaluated,
-                              len(states), reopened, dead_ends=dead, initial_h=initial_h)
+                              len(states), reopened, dead_ends=dead, initial_h=initial_h,
+                              f_reached=gs + hs)
         ops = succ(s)
         generated += len(ops)
         for o in ops:
@@ -96,7 +97,8 @@ def astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget, weight:
                     limit = check(expanded, generated, evaluated, len(states))
                     if limit is not None:
                         return finish(task, budget, limit, None, expanded, generated, evaluated,
-                                      len(states), reopened, dead_ends=dead, initial_h=initial_h)
+                                      len(states), reopened, dead_ends=dead, initial_h=initial_h,
+                                      f_reached=gs + hs)
                 tid = len(states)
                 index[t] = tid
                 states.append(t)

@@ -60,8 +60,9 @@ def breadth_first_search(task: GroundTask, budget: Budget,
         sid += 1
         if not sid & CHECK_MASK:
             limit = check(sid, generated, 0, n)
-            if limit is not None:
-                return finish(task, budget, limit, None, sid, generated, 0, n)
+            if limit is not None:  # f_reached: the depth of the state just expanded
+                return finish(task, budget, limit, None, sid, generated, 0, n,
+                              f_reached=len(reg.operator_path(sid - 1)))
     return finish(task, budget, exhausted_status(0), None, sid, generated, 0, n)
 
 
@@ -88,7 +89,8 @@ def uniform_cost_search(task: GroundTask, budget: Budget,
         if not expanded & CHECK_MASK:
             limit = check(expanded, generated, 0, len(states))
             if limit is not None:
-                return finish(task, budget, limit, None, expanded, generated, 0, len(states))
+                return finish(task, budget, limit, None, expanded, generated, 0, len(states),
+                              f_reached=gs)
         ops = succ(s)
         generated += len(ops)
         for o in ops:

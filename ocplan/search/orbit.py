@@ -141,6 +141,7 @@ def orbit_astar_search(task: GroundTask, heuristic: Heuristic, budget: Budget,
             # the state limit counts real states: the index is what memory holds
             limit = check(expanded, generated, evaluated, len(index))
             if limit is not None:
+                info["f_reached"] = gs + hs  # g + h of the state being expanded
                 return done(limit, None)
         ops = succ(s)
         generated += len(ops)

@@ -67,8 +67,10 @@ carries symmetry: ``ocplan.search.orbit``), or, where LM-cut is costly
 (``cheap_optimal_heuristic``: the goal bound, or blind where the bound says no
 more in the initial state; "blind" below means that one), then LM-cut,
 unless an LM-cut call costs more than ``LMCUT_SLOWDOWN_LIMIT`` blind
-expansions (measured when the switch is due): then blind A* goes on uncapped.
-LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and blind A* goes on
+expansions (measured when the switch is due), or more than LM-cut is
+expected to save (``expected_lmcut_cut``: the capped search's growth per
+unit of f, raised to LM-cut's mean gain on sampled states): then blind A*
+goes on uncapped.  LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and blind A* goes on
 uncapped after it if it did not finish; ``phase_switch`` in the statistics
 says which and why; on ADL tasks A* with hmax.  Called with ``symmetric``
 (what ``ocplan solve --optimal`` does), it first runs blind A* on the task as
@@ -114,15 +116,12 @@ BLIND_PLAIN_STATES = 1 << 17
 QUICK_BLIND_STATES = 5_000
 QUICK_BLIND_WORK = 2_000_000
 #: Whether the optimal policy's cheap heuristic may be the goal patterns
-#: (``cheap_optimal_heuristic``).  Off: on 5-block hybrid stacking they cut
-#: the expansions 2.6-3.1x and the time about 2x where the cheap phase
-#: finishes (seeds 0, 1, 8: 5.1 -> 2.8 s, 2.3 -> 1.2 s, 7.2 -> 3.1 s), but
-#: their dearer expansions bring the LM-cut switch's cost ratio under
-#: LMCUT_SLOWDOWN_LIMIT on six seeds of ten, whose LM-cut trials then cost
-#: more than they save (median 30.7 -> 30.4 s, seed 4 30.8 -> 44.4 s;
-#: bench/results/stacking-optimal-b5-goalpdb.md).  The switch needs a better
-#: rule first.
-GOAL_PATTERNS = False
+#: (``cheap_optimal_heuristic``).  On 5-block hybrid stacking they cut the
+#: expansions 2.6-3.1x where the cheap phase finishes and the median time
+#: 21.4 -> 18.6 s (with the LM-cut trial rule of ``expected_lmcut_cut``;
+#: without that rule their dearer expansions invited LM-cut trials that cost
+#: more than they saved: bench/results/stacking-optimal-b5-goalpdb.md).
+GOAL_PATTERNS = True
 #: When the blind phase reaches its cap, LM-cut takes over only if one LM-cut
 #: call costs at most this many blind expansions; beyond, blind search goes on
 #: uncapped.  LM-cut has to cut the search by at least that factor to pay, and
@@ -134,6 +133,9 @@ LMCUT_SLOWDOWN_LIMIT = 1000
 #: The measurement: LM-cut on up to this many states of random walks, for at
 #: most this long.
 LMCUT_SAMPLE_STATES = 20
+#: States of the same walks on which LM-cut's gain over the cheap heuristic
+#: is measured (``lmcut_gain``), a fixed count: the estimate is deterministic.
+LMCUT_GAIN_STATES = 8
 LMCUT_SAMPLE_SECONDS = 1.0
 #: The measured slowdown is a noisy estimate near the limit (a 5-block hybrid
 #: stacking task measured 1032 at one load, under 1000 at another, and LM-cut
@@ -374,9 +376,17 @@ def _solve_optimal(task: GroundTask, time_limit: float | None = None,
     why = (f"an LM-cut call costs {1e3 * per_eval:.2f} ms, {slowdown:.0f} {cheap} expansions "
            f"({1e6 * per_expansion:.1f} us each)")
     continued = cheap + "-continued"
-    if slowdown > LMCUT_SLOWDOWN_LIMIT:
+    expected = None
+    if slowdown <= LMCUT_SLOWDOWN_LIMIT:
+        gain = lmcut_gain(task, lmcut, make_heuristic(cheap, task))
+        expected = expected_lmcut_cut(first, gain)
+        if expected is not None:
+            why += (f"; LM-cut says {gain:.2f} more on sampled states, which should cut "
+                    f"the expansions about {expected:.0f}x")
+    if slowdown > LMCUT_SLOWDOWN_LIMIT or (expected is not None and expected < slowdown):
         # LM-cut would have to cut the search by that factor just to break
-        # even: keep the search that was working, without its cap.
+        # even (and is not expected to): keep the search that was working,
+        # without its cap.
         second = astar(cheap)
         name = continued
         why = f"{cheap} continued: " + why
@@ -428,27 +438,64 @@ def cheap_optimal_heuristic(task: GroundTask) -> str:
     return name
 
 
-def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,
-                            budget_s: float = LMCUT_SAMPLE_SECONDS, seed: int = 0) -> float:
-    """Seconds per call of ``h`` (the task's LM-cut unless given), measured on
-    the states of seeded random walks from the initial state (at most
-    ``samples`` calls or ``budget_s``)."""
+def sampled_states(task: GroundTask, seed: int = 0):
+    """The states of seeded random walks from the initial state, endlessly
+    (back to the initial state every 10 steps and at a dead end)."""
     import random
 
     from ocplan.search.successors import NaiveSuccessors
 
-    if h is None:
-        h = make_heuristic("lmcut", task)
     rng = random.Random(seed)
     applicable = NaiveSuccessors(task)
-    state, calls = task.init, 0
+    state, steps = task.init, 0
+    while True:
+        yield state
+        steps += 1
+        ops = applicable(state)
+        state = task.apply(state, rng.choice(ops)) if ops and steps % 10 else task.init
+
+
+def lmcut_seconds_per_state(task: GroundTask, h=None, samples: int = LMCUT_SAMPLE_STATES,
+                            budget_s: float = LMCUT_SAMPLE_SECONDS, seed: int = 0) -> float:
+    """Seconds per call of ``h`` (the task's LM-cut unless given), measured on
+    ``sampled_states`` (at most ``samples`` calls or ``budget_s``)."""
+    if h is None:
+        h = make_heuristic("lmcut", task)
+    calls = 0
     t0 = time.perf_counter()
-    while calls < samples and (calls < 2 or time.perf_counter() - t0 < budget_s):
+    for state in sampled_states(task, seed):
+        if calls >= samples or (calls >= 2 and time.perf_counter() - t0 >= budget_s):
+            break
         h(state)
         calls += 1
-        ops = applicable(state)
-        state = task.apply(state, rng.choice(ops)) if ops and calls % 10 else task.init
     return (time.perf_counter() - t0) / calls
+
+
+def lmcut_gain(task: GroundTask, lmcut, cheap, samples: int = LMCUT_GAIN_STATES,
+               seed: int = 0) -> float:
+    """How much more LM-cut says than the ``cheap`` heuristic: the mean of
+    h_LM-cut - h_cheap over the first ``samples`` of ``sampled_states``
+    (dead ends left out)."""
+    gains = []
+    for _, state in zip(range(samples), sampled_states(task, seed)):
+        a, b = lmcut(state), cheap(state)
+        if a != INF and b != INF:
+            gains.append(a - b)
+    return sum(gains) / len(gains) if gains else 0.0
+
+
+def expected_lmcut_cut(first: SearchResult, gain: float) -> float | None:
+    """By what factor LM-cut should cut the expansions of the capped cheap
+    search ``first``: its expansions grow by a factor b per unit of f (from
+    its initial h to the f it had reached, ``f_reached``), and a heuristic
+    saying ``gain`` more everywhere would spare about b ** gain of them.
+    None when the search did not get past its first f."""
+    f0 = first.stats.extra.get("initial_h", 0)  # breadth-first and uniform-cost: g only
+    f1 = first.stats.extra.get("f_reached")
+    if f1 is None or not f1 > f0 or first.stats.expanded < 2:
+        return None
+    growth = first.stats.expanded ** (1.0 / (f1 - f0))
+    return growth ** max(gain, 0.0)
 
 
 # --------------------------------------------------------------------------- anytime

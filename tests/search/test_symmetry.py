@@ -277,12 +277,18 @@ def test_past_the_quick_look_the_symmetric_task_is_searched(monkeypatch):
     assert r.stats.extra["operators"] == len(built[0].operators)
 
 
-def test_the_cheap_heuristic_is_the_goal_bound_where_it_says_more_than_blind():
+def test_the_cheap_heuristic_is_the_one_that_says_most(monkeypatch):
     from ocplan.search import policy
+    from ocplan.search.registry import make_heuristic
 
-    # blocks p02: 3 goal facts, an operator adds at most 1 of them: h(init) = 3 > 1.
+    # blocks p02: 3 goal facts, an operator adds at most 1 of them: the bound's
+    # h(init) = 3 > 1; the goal patterns say more (each goal also needs a pick).
     dom, prob = problem("blocks/p02.pddl")
-    assert policy.cheap_optimal_heuristic(symmetric_instantiate(dom, prob)) == "goalbound"
+    task = symmetric_instantiate(dom, prob)
+    assert make_heuristic("goalpdb", task)(task.init) > make_heuristic("goalbound", task)(task.init)
+    assert policy.cheap_optimal_heuristic(task) == "goalpdb"
+    monkeypatch.setattr(policy, "GOAL_PATTERNS", False)
+    assert policy.cheap_optimal_heuristic(task) == "goalbound"
     # A goal of one fact: the bound is blind's, and blind runs (breadth-first, no heap).
     dom, prob = problem("gripper/p01.pddl")
     one_goal = prob.replace(goal=literals(prob.goal)[0])
@@ -380,3 +386,33 @@ def test_symmetry_is_a_declared_field_that_replace_drops():
     assert plain == task and plain.symmetry is None and plain.symmetry_info is None
     kept = task.replace(symmetry=task.symmetry, symmetry_info=task.symmetry_info)
     assert kept.symmetry is task.symmetry
+
+
+def test_blind_search_goes_on_when_lmcut_is_not_expected_to_save_its_cost(monkeypatch, cheap):
+    """LM-cut saying no more than the cheap heuristic on the sampled states
+    cannot cut the search by its cost per state: no trial."""
+    from ocplan.search import policy
+
+    monkeypatch.setattr(policy, "COSTLY_LMCUT_WORK", 0)
+    monkeypatch.setattr(policy, "lmcut_gain", lambda task, lmcut, h: 0.0)
+    dom, prob = problem("blocks/p02.pddl")
+    task = symmetric_instantiate(dom, prob)
+    kept = policy.solve_optimal(task, blind_states=PHASE_CAP[cheap])
+    assert kept.config["phase"] == f"{cheap}-continued after {cheap}"
+    assert "should cut the expansions about 1x" in kept.stats.extra["phase_switch"]
+    assert kept.status is Status.SOLVED_OPTIMALLY and kept.plan.cost == optimal_cost(dom, prob)
+    assert_valid(dom, prob, task, kept)
+
+
+def test_the_expected_cut_is_the_growth_per_f_raised_to_the_gain():
+    from ocplan.search import policy
+    from ocplan.search.result import SearchResult, SearchStats
+
+    def capped(expanded, h0, f):
+        return SearchResult(Status.STATE_LIMIT, None,
+                            SearchStats(expanded, 0, 0, extra={"initial_h": h0, "f_reached": f}),
+                            {})
+
+    assert policy.expected_lmcut_cut(capped(1000, 4, 7), 2.0) == pytest.approx(100.0)
+    assert policy.expected_lmcut_cut(capped(1000, 4, 4), 2.0) is None  # still at its first f
+    assert policy.expected_lmcut_cut(capped(1000, 4, 7), -1.0) == 1.0

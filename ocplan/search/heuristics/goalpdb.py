@@ -18,8 +18,8 @@ operator changes together with another group's goals (stacking: what is
 under the block), up to ``MAX_PATTERN_FACTS`` facts.  A state costs one
 mask and one dict look-up per pattern.  On 5-block hybrid stacking orbit A*
 expands 2.6-3.1x fewer states with it than with the goal bound (``goalbound``)
-where the optimal policy's cheap phase finishes; the policy may use it
-(``policy.GOAL_PATTERNS``, off for now).
+where the optimal policy's cheap phase finishes; the policy takes it where it
+says more than the bound in the initial state (``policy.GOAL_PATTERNS``).
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ from ocplan.task.strips import GroundTask, bits, mask
 
 # The largest pattern (facts) and the most work (projected states times
 # projected operators) spent on one pattern database.
-MAX_PATTERN_FACTS = 12
+MAX_PATTERN_FACTS = 10
 MAX_PATTERN_WORK = 1_000_000
 
 
@@ -64,10 +64,15 @@ def goal_groups(task: GroundTask) -> list[int]:
 def goal_patterns(task: GroundTask) -> list[int]:
     """One pattern per goal group that fits (see the module), as fact masks."""
     gm = task.goal_mask
-    touch = [a | d for a, d in zip(task.add_mask, task.del_mask)]
     changed = 0  # facts some operator adds or deletes: the others never vary
-    for t in touch:
+    # with_goals[f]: the goal facts that operators changing f change too
+    with_goals = [0] * task.n_facts
+    for a, d in zip(task.add_mask, task.del_mask):
+        t = a | d
         changed |= t
+        if t & gm:
+            for f in bits(t):
+                with_goals[f] |= t & gm
     patterns = []
     for group in goal_groups(task):
         if group.bit_count() > MAX_PATTERN_FACTS:
@@ -84,9 +89,8 @@ def goal_patterns(task: GroundTask) -> list[int]:
         for f in sorted(needed, key=lambda f: (-needed[f], f)):
             if pattern.bit_count() >= MAX_PATTERN_FACTS:
                 break
-            bit = 1 << f
-            if not any(t & bit and t & others for t in touch):
-                pattern |= bit
+            if not with_goals[f] & others:
+                pattern |= 1 << f
         patterns.append(pattern)
     return patterns
 
@@ -105,12 +109,12 @@ def pattern_distances(task: GroundTask, pattern: int, cost: list[int]) -> dict[i
     ``MAX_PATTERN_WORK``."""
     facts = bits(pattern)
     k = len(facts)
+    position = {f: 1 << i for i, f in enumerate(facts)}
 
     def project(m: int) -> int:
         out = 0
-        for i, f in enumerate(facts):
-            if m >> f & 1:
-                out |= 1 << i
+        for f in bits(m & pattern):  # a few facts of the pattern at most
+            out |= position[f]
         return out
 
     best: dict[tuple[int, int, int, int], int] = {}
@@ -158,6 +162,23 @@ def pattern_distances(task: GroundTask, pattern: int, cost: list[int]) -> dict[i
     return table
 
 
+def _tables(task: GroundTask) -> tuple[tuple[tuple[int, dict], ...], int]:
+    """(pattern, database) per goal pattern whose database fits, and the
+    scale of the integer cost shares (the databases hold scaled costs)."""
+    patterns = goal_patterns(task)
+    touched = [sum(1 for p in patterns if (a | d) & p)
+               for a, d in zip(task.add_mask, task.del_mask)]
+    # Costs scaled by the lcm of the shares' denominators: integer shares.
+    scale = _lcm(t for t in touched if t > 1)
+    share = [c * scale // t if t else 0 for c, t in zip(task.cost, touched)]
+    tables = []
+    for p in patterns:
+        table = pattern_distances(task, p, share)
+        if table is not None:
+            tables.append((p, table))
+    return tuple(tables), scale
+
+
 class GoalPatternHeuristic(Heuristic):
     name = "goalpdb"
     admissible = True
@@ -171,21 +192,14 @@ class GoalPatternHeuristic(Heuristic):
             raise UnsupportedFeature(
                 "the goalpdb heuristic does not handle conditional effects or derived "
                 "predicates; use goalbound, hmax or blind for optimal search")
-        patterns = goal_patterns(task)
-        touched = [sum(1 for p in patterns if (a | d) & p)
-                   for a, d in zip(task.add_mask, task.del_mask)]
-        # Costs scaled by the lcm of the shares' denominators: integer shares.
-        scale = _lcm(t for t in touched if t > 1)
-        share = [c * scale // t if t else 0 for c, t in zip(task.cost, touched)]
-        self.patterns: list[int] = []
-        tables = []
-        for p in patterns:
-            table = pattern_distances(task, p, share)
-            if table is not None:
-                self.patterns.append(p)
-                tables.append((p, table))
+        # Built once per task (the optimal policy looks at h(init) before its
+        # search builds the heuristic again).
+        built = task.__dict__.get("_goal_pattern_tables")
+        if built is None:
+            built = task.__dict__["_goal_pattern_tables"] = _tables(task)
+        pdbs, scale = built
+        self.patterns = [p for p, _ in pdbs]
         self.scale = scale
-        pdbs = tuple(tables)
 
         def goalpdb(state: int, pdbs=pdbs, scale=scale) -> float:
             total = 0
