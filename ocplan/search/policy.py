@@ -64,14 +64,14 @@ iterations get budgets of states and of time (``IMPROVE_MIN_STATES``,
 **Optimal** (``solve_optimal``): A* with LM-cut (orbit A* when the task
 carries symmetry: ``ocplan.search.orbit``), or, where LM-cut is costly
 (``COSTLY_LMCUT_WORK``), A* with a cheap heuristic first
-(``cheap_optimal_heuristic``: the goal bound, or blind where the bound says no
-more in the initial state; "blind" below means that one), then LM-cut,
-unless an LM-cut call costs more than ``LMCUT_SLOWDOWN_LIMIT`` blind
+(``cheap_optimal_heuristic``: of blind, the goal bound and the goal patterns,
+the one saying most in the initial state; "blind" below means that one), then
+LM-cut, unless an LM-cut call costs more than ``LMCUT_SLOWDOWN_LIMIT`` blind
 expansions (measured when the switch is due), or more than LM-cut is
 expected to save (``expected_lmcut_cut``: the capped search's growth per
 unit of f, raised to LM-cut's mean gain on sampled states): then blind A*
-goes on uncapped.  LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and blind A* goes on
-uncapped after it if it did not finish; ``phase_switch`` in the statistics
+goes on uncapped.  LM-cut gets a bounded trial (``LMCUT_TRIAL_FACTOR``) and
+blind A* goes on uncapped after it if it did not finish; ``phase_switch`` in the statistics
 says which and why; on ADL tasks A* with hmax.  Called with ``symmetric``
 (what ``ocplan solve --optimal`` does), it first runs blind A* on the task as
 instantiated, without symmetry, for at most ``quick_blind_states`` states (a
