@@ -99,11 +99,12 @@ def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, lifo: bool
     unreachable = finish.unreachable
 
     def dead(dist):
-        reached = 0
-        for f, d in enumerate(dist):
-            if d != INF:
-                reached |= 1 << f
-        memory.remember(reached)
+        if memory.size:
+            reached = 0
+            for f, d in enumerate(dist):
+                if d != INF:
+                    reached |= 1 << f
+            memory.remember(reached)
         return unreachable
 
     if small_costs(rt):
@@ -121,17 +122,10 @@ def sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, lifo: bool
     return remembering
 
 
-def _unreachable(finish):
-    """``dead(dist)`` without a memory: the result with an unreachable goal."""
-    unreachable = finish.unreachable
-    return lambda dist: unreachable
-
-
-def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool = True, dead=None):
+def heap_sum_exploration(rt: RelaxedTask, finish, supporters: bool, dead):
     """``state -> finish(...)`` by Dijkstra for sums on a heap; ``supporters``:
     record each fact's best supporter in ``sup`` (for relaxed plans);
     ``dead(dist)``: the answer when a goal is unreachable (``sum_exploration``)."""
-    dead = dead or _unreachable(finish)
     # Own loop, measured to pay: with large costs packed counters become
     # multi-digit ints; separate sum and count lists keep every int small.
     goals, n_goals = rt.goals, len(rt.goals)
@@ -280,7 +274,7 @@ def overflow_phase(rt: RelaxedTask, heap: list[int], todo: int, dist: list,
     return todo
 
 
-def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False, dead=None):
+def bucket_exploration(rt: RelaxedTask, finish, lifo: bool, dead):
     """``state -> finish(...)`` by Dijkstra for sums on a bucket queue (one
     list per integer cost below ``BUCKET_LIMIT``, kept between calls), best
     supporters recorded.  Costs from ``BUCKET_LIMIT`` on go to a heap of
@@ -294,7 +288,6 @@ def bucket_exploration(rt: RelaxedTask, finish, lifo: bool = False, dead=None):
     goals, n_goals = rt.goals, len(rt.goals)
     if not n_goals:
         return _constant(finish.empty)
-    dead = dead or _unreachable(finish)
     if lifo:
         return _lifo_bucket_exploration(rt, finish, dead)
     cbits = rt.count_bits

@@ -24,7 +24,7 @@ says more than the bound in the initial state (``policy.GOAL_PATTERNS``).
 from __future__ import annotations
 
 from heapq import heappop, heappush
-from math import gcd
+from math import lcm
 
 from ocplan.search.heuristics.base import INF, Heuristic
 from ocplan.task.strips import GroundTask, bits, mask
@@ -39,7 +39,8 @@ def goal_groups(task: GroundTask) -> list[int]:
     """Masks of the positive goal facts (derived ones left out) that operators
     add together: two goals are in one group when some operator adds both.
     In ascending order of their lowest fact."""
-    goals = bits(task.goal_mask & ~mask(task.derived))
+    counted = task.goal_mask & ~mask(task.derived)
+    goals = bits(counted)
     leader = {g: g for g in goals}
 
     def find(g: int) -> int:
@@ -48,9 +49,8 @@ def goal_groups(task: GroundTask) -> list[int]:
             g = leader[g]
         return g
 
-    gm = task.goal_mask
     for am in task.add_mask:
-        both = bits(am & gm)
+        both = bits(am & counted)
         for a, b in zip(both, both[1:]):
             ra, rb = find(a), find(b)
             if ra != rb:
@@ -93,13 +93,6 @@ def goal_patterns(task: GroundTask) -> list[int]:
                 pattern |= 1 << f
         patterns.append(pattern)
     return patterns
-
-
-def _lcm(values) -> int:
-    out = 1
-    for v in values:
-        out = out * v // gcd(out, v)
-    return out
 
 
 def pattern_distances(task: GroundTask, pattern: int, cost: list[int]) -> dict[int, float] | None:
@@ -169,7 +162,7 @@ def _tables(task: GroundTask) -> tuple[tuple[tuple[int, dict], ...], int]:
     touched = [sum(1 for p in patterns if (a | d) & p)
                for a, d in zip(task.add_mask, task.del_mask)]
     # Costs scaled by the lcm of the shares' denominators: integer shares.
-    scale = _lcm(t for t in touched if t > 1)
+    scale = lcm(*(t for t in touched if t > 1))
     share = [c * scale // t if t else 0 for c, t in zip(task.cost, touched)]
     tables = []
     for p in patterns:
